@@ -1,0 +1,119 @@
+"""The flexible airframe as a modal basis: rigid-body heave, pitch and roll plus elastic modes.
+
+Axes (used throughout jaxtaxi): body axes with the origin at the airframe centre of gravity,
+x forward, y starboard (right), z up; units SI. This triad is left-handed, so jaxtaxi never
+forms cross products with it: the rigid rotations are named instead.
+
+* pitch ``theta`` is positive nose-up: a station at (x, y, z) moves by (-z*theta, 0, +x*theta);
+* roll ``phi`` is positive right-wing-down: a station moves by (0, +z*phi, -y*phi).
+
+Every mode is mass-normalised (generalised mass 1, stiffness omega**2), so a modal coordinate
+has units of kg**0.5*m and a mode shape value is metres per unit modal coordinate. The rigid
+modes are built from the mass and inertias (heave shape 1/sqrt(m), pitch x/sqrt(Iyy), ...),
+which keeps mass and inertias differentiable. Elastic shapes are given at named stations.
+Elastic modes are assumed to satisfy the mean-axis conditions (they do not move the CG), so
+gravity acts on the heave mode only (paper eqs. 1-3; notes section 4).
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .errors import ParameterError, check_nonnegative, check_positive
+
+RIGID_MODE_NAMES = ("heave", "pitch", "roll")
+
+
+class Airframe(eqx.Module):
+    """Modal model of the airframe (without the unsprung gear masses).
+
+    **Arguments:**
+
+    - ``mass``: airframe mass [kg], excluding the gears' unsprung (axle, wheel) masses.
+    - ``roll_inertia``, ``pitch_inertia``: Ixx and Iyy about the airframe CG [kg m^2].
+    - ``station_names``: names of the stations where shapes are known (static).
+    - ``station_xyz``: positions of the stations, shape (n_stations, 3) [m], body axes.
+    - ``elastic_frequency``: natural frequencies of the elastic modes, shape (n_elastic,) [Hz].
+    - ``elastic_damping``: modal damping ratios zeta, shape (n_elastic,) [-].
+    - ``elastic_shapes``: mass-normalised translations (x, y, z) at the stations,
+      shape (n_stations, 3, n_elastic) [m per kg**0.5 m].
+    - ``elastic_names``: descriptive names of the elastic modes (static).
+    """
+
+    mass: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    roll_inertia: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    pitch_inertia: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    station_names: tuple[str, ...] = eqx.field(static=True)
+    station_xyz: Float[Array, "n_stations 3"] = eqx.field(converter=jnp.asarray)
+    elastic_frequency: Float[Array, " n_elastic"] = eqx.field(converter=jnp.asarray)
+    elastic_damping: Float[Array, " n_elastic"] = eqx.field(converter=jnp.asarray)
+    elastic_shapes: Float[Array, "n_stations 3 n_elastic"] = eqx.field(converter=jnp.asarray)
+    elastic_names: tuple[str, ...] = eqx.field(static=True, default=())
+
+    def __check_init__(self):
+        check_positive("mass", self.mass)
+        check_positive("roll_inertia", self.roll_inertia)
+        check_positive("pitch_inertia", self.pitch_inertia)
+        check_positive("elastic_frequency", self.elastic_frequency)
+        check_nonnegative("elastic_damping", self.elastic_damping)
+        n_st, n_el = len(self.station_names), self.elastic_frequency.shape[0]
+        if len(set(self.station_names)) != n_st:
+            raise ParameterError("station_names", self.station_names, "unique names")
+        if self.station_xyz.shape != (n_st, 3):
+            raise ParameterError("station_xyz.shape", self.station_xyz.shape, f"({n_st}, 3)")
+        if self.elastic_damping.shape != (n_el,):
+            raise ParameterError("elastic_damping.shape", self.elastic_damping.shape, f"({n_el},)")
+        if self.elastic_shapes.shape != (n_st, 3, n_el):
+            raise ParameterError(
+                "elastic_shapes.shape", self.elastic_shapes.shape, f"({n_st}, 3, {n_el})"
+            )
+        if self.elastic_names and len(self.elastic_names) != n_el:
+            raise ParameterError("elastic_names", self.elastic_names, f"{n_el} names")
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes, rigid (3) plus elastic."""
+        return len(RIGID_MODE_NAMES) + self.elastic_frequency.shape[0]
+
+    @property
+    def mode_names(self) -> tuple[str, ...]:
+        """Names of all modes: heave, pitch, roll, then the elastic ones."""
+        n_el = self.elastic_frequency.shape[0]
+        elastic = self.elastic_names or tuple(f"elastic {k + 1}" for k in range(n_el))
+        return RIGID_MODE_NAMES + elastic
+
+    def station_index(self, name: str) -> int:
+        """Index of a named station; a clear error lists the known names."""
+        try:
+            return self.station_names.index(name)
+        except ValueError:
+            raise ParameterError("station", name, f"one of {list(self.station_names)}") from None
+
+    def omega(self) -> Float[Array, " n_modes"]:
+        """Natural circular frequencies [rad/s], zero for the rigid modes."""
+        return jnp.concatenate([jnp.zeros(3), 2 * jnp.pi * self.elastic_frequency])
+
+    def zeta(self) -> Float[Array, " n_modes"]:
+        """Modal damping ratios [-], zero for the rigid modes."""
+        return jnp.concatenate([jnp.zeros(3), self.elastic_damping])
+
+    def shapes(self) -> Float[Array, "n_stations 3 n_modes"]:
+        """Mass-normalised translations (x, y, z) of every mode at every station."""
+        x, y, z = self.station_xyz[:, 0], self.station_xyz[:, 1], self.station_xyz[:, 2]
+        zero = jnp.zeros_like(x)
+        heave = jnp.stack([zero, zero, zero + 1.0], axis=1) / jnp.sqrt(self.mass)
+        pitch = jnp.stack([-z, zero, x], axis=1) / jnp.sqrt(self.pitch_inertia)
+        roll = jnp.stack([zero, z, -y], axis=1) / jnp.sqrt(self.roll_inertia)
+        rigid = jnp.stack([heave, pitch, roll], axis=2)
+        return jnp.concatenate([rigid, self.elastic_shapes], axis=2)
+
+    def gravity_force(self, gravity) -> Float[Array, " n_modes"]:
+        """Generalised force of gravity: -g*sqrt(m) on heave, zero elsewhere (mean axes)."""
+        force = jnp.zeros(self.n_modes)
+        return force.at[0].set(-gravity * jnp.sqrt(self.mass))
+
+    def cg_height(self, q: Float[Array, " n_modes"]) -> Float[Array, ""]:
+        """Vertical displacement of the airframe CG [m] for modal coordinates ``q``."""
+        return q[0] / jnp.sqrt(self.mass)

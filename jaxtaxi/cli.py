@@ -1,0 +1,209 @@
+"""The ``jaxtaxi`` command: ``simulate`` a case, run the shipped ``demo``, and more.
+
+Human-readable summaries go to stdout; ``--json`` replaces them with one JSON object (and
+nothing else on stdout); progress and notes go to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+
+def _enable_x64():
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+
+
+def _note(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def summarize(time_s, pilot_az) -> dict:
+    """Peak and rms pilot acceleration [g] and the dominant frequency [Hz] (largest peak > 0.5 Hz)."""
+    import numpy as np
+
+    g = 9.80665
+    az = np.asarray(pilot_az)
+    rate = 1.0 / (time_s[1] - time_s[0])
+    spectrum = np.abs(np.fft.rfft((az - az.mean()) * np.hanning(az.size)))
+    freq = np.fft.rfftfreq(az.size, 1.0 / rate)
+    band = freq > 0.5
+    dominant = float(freq[band][np.argmax(spectrum[band])]) if band.any() and np.any(spectrum[band] > 0) else 0.0
+    return {
+        "peak_pilot_az_g": float(np.max(np.abs(az)) / g),
+        "rms_pilot_az_g": float(np.sqrt(np.mean(az**2)) / g),
+        "dominant_frequency_hz": dominant,
+        "duration_s": float(time_s[-1]),
+        "samples": int(az.size),
+    }
+
+
+def _runway_for(case, maneuver):
+    from .runway import Runway
+    from .simulate import required_runway
+
+    if case.runway is not None:
+        return case.runway
+    first, last = required_runway(case.model, maneuver)
+    return Runway.flat(length=last - first + 2.0, start=first - 1.0)
+
+
+def run_case(case, maneuver, *, output_rate, channels, solver_method, progress=True):
+    """Simulate a loaded case; returns (response, wall seconds)."""
+    from .simulate import SolverOptions, simulate
+
+    runway = _runway_for(case, maneuver)
+    _note(f"jaxtaxi: {case.name}: compiling and solving {maneuver.duration:g} s of taxi ...")
+    start = time.perf_counter()
+    response = simulate(
+        case.model,
+        runway,
+        maneuver,
+        output_rate=output_rate,
+        channels=tuple(channels),
+        solver=SolverOptions(method=solver_method),
+        progress=progress,
+    )
+    return response, time.perf_counter() - start
+
+
+def _meta(case, maneuver, output_rate, solver_method, channels, summary) -> dict:
+    import diffrax
+    import jax
+
+    from . import __version__
+    from .model import CHANNELS
+
+    return {
+        "jaxtaxi_version": __version__,
+        "jax_version": jax.__version__,
+        "diffrax_version": diffrax.__version__,
+        "case_file": str(case.source),
+        "case": case.raw,
+        "maneuver": {
+            "start_speed_m_s": float(maneuver.start_speed),
+            "end_speed_m_s": float(maneuver.end_speed),
+            "duration_s": maneuver.duration,
+        },
+        "output_rate_hz": output_rate,
+        "solver": solver_method,
+        "channels": {c: CHANNELS[c] for c in ("pilot_az", *channels)},
+        "gear_names": list(case.model.gear_names),
+        "mode_names": list(case.model.airframe.mode_names),
+        "station_names": list(case.model.airframe.station_names),
+        "summary": summary,
+    }
+
+
+def _write_run(path, case, maneuver, response, output_rate, solver_method, channels, summary):
+    from .results import write_results
+
+    arrays = {"time": response.time, "speed": response.speed, "distance": response.distance, **response.channels}
+    return write_results(path, arrays, _meta(case, maneuver, output_rate, solver_method, channels, summary))
+
+
+def _maneuver(args):
+    from .maneuver import Maneuver
+
+    if args.ramp is not None:
+        return Maneuver.ramp(args.ramp[0], args.ramp[1], args.duration)
+    return Maneuver.constant(args.speed, args.duration)
+
+
+def _print_summary(summary: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(summary))
+        return
+    width = max(len(k) for k in summary)
+    for key, value in summary.items():
+        print(f"{key:<{width}}  {value:.6g}" if isinstance(value, float) else f"{key:<{width}}  {value}")
+
+
+def cmd_simulate(args) -> int:
+    _enable_x64()
+    from .config import load_case
+
+    case = load_case(args.config)
+    maneuver = _maneuver(args)
+    response, wall = run_case(
+        case, maneuver, output_rate=args.output_rate, channels=args.channels, solver_method=args.solver
+    )
+    summary = summarize(response.time, response.pilot_az)
+    summary["wall_time_s"] = wall
+    out = Path(args.out) if args.out else Path(args.config).with_suffix(".results.npz").name
+    path = _write_run(out, case, maneuver, response, args.output_rate, args.solver, args.channels, summary)
+    summary["results_file"] = str(path)
+    _print_summary(summary, args.json)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    _enable_x64()
+    from .config import example_case_path, load_case
+    from .maneuver import Maneuver
+    from .plots import save_figure, spectrogram, time_history
+
+    out_dir = Path(args.out)
+    case = load_case(example_case_path())
+    maneuver = Maneuver.ramp(args.start_speed, args.end_speed, args.duration)
+    channels = ["strut_stroke", "strut_force", "tire_force_z"]
+    response, wall = run_case(case, maneuver, output_rate=1024.0, channels=channels, solver_method="fixed")
+    summary = summarize(response.time, response.pilot_az)
+    summary["wall_time_s"] = wall
+    path = _write_run(out_dir / "demo_results.npz", case, maneuver, response, 1024.0, "fixed", channels, summary)
+    save_figure(time_history(response.time, response.pilot_az, response.speed), out_dir / "demo_time_history.png")
+    save_figure(spectrogram(response.time, response.pilot_az, response.speed), out_dir / "demo_spectrogram.png")
+    summary["results_file"] = str(path)
+    summary["figures"] = [str(out_dir / "demo_time_history.png"), str(out_dir / "demo_spectrogram.png")]
+    _print_summary(summary, args.json)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .model import CHANNELS
+
+    parser = argparse.ArgumentParser(prog="jaxtaxi", description="Aircraft taxi ride-comfort simulator (JAX).")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    sim = sub.add_parser("simulate", help="simulate a taxi run of a case file")
+    sim.add_argument("config", help="case TOML file (see data/gbj18.toml)")
+    group = sim.add_mutually_exclusive_group(required=True)
+    group.add_argument("--speed", type=float, help="constant ground speed [m/s]")
+    group.add_argument("--ramp", type=float, nargs=2, metavar=("V0", "V1"), help="linear speed ramp [m/s]")
+    sim.add_argument("--duration", type=float, required=True, help="simulated time [s]")
+    sim.add_argument("--output-rate", type=float, default=1024.0, help="output sample rate [Hz] (>= 256)")
+    sim.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNELS) - {"pilot_az"}),
+                     help="extra output channels (pilot_az is always written)")
+    sim.add_argument("--solver", choices=("fixed", "adaptive"), default="fixed")
+    sim.add_argument("--out", help="results file (.npz); default CONFIG-stem.results.npz here")
+    sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    sim.set_defaults(func=cmd_simulate)
+
+    demo = sub.add_parser("demo", help="run the shipped example aircraft and write figures")
+    demo.add_argument("--out", default="jaxtaxi-demo", help="output folder")
+    demo.add_argument("--start-speed", type=float, default=12.0, help="ramp start speed [m/s]")
+    demo.add_argument("--end-speed", type=float, default=24.0, help="ramp end speed [m/s]")
+    demo.add_argument("--duration", type=float, default=30.0, help="ramp duration [s]")
+    demo.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    demo.set_defaults(func=cmd_demo)
+    return parser
+
+
+def main(argv=None) -> int:
+    from .errors import ParameterError, SimulationError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ParameterError, SimulationError, FileNotFoundError) as err:
+        print(f"jaxtaxi: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,240 @@
+"""TOML case files -> parameter PyTrees, with validation and clear errors.
+
+A case file describes one aircraft on its gears and the runway (see ``data/gbj18.toml``):
+
+* ``[aircraft]``: ``name``, ``mass``, ``roll_inertia``, ``pitch_inertia``, ``pilot_station``,
+  optional ``gravity``;
+* ``[stations]``: ``name = [x, y, z]`` in body axes [m];
+* ``[modes]``: ``file`` (a modes TOML, relative to the case file) or inline ``[[modes.mode]]``
+  tables with ``name``, ``frequency`` [Hz], ``damping``, ``generalized_mass`` [kg] (default 1,
+  i.e. shapes already mass-normalised) and ``shape = {station = [x, y, z]}``;
+* ``[gears.NAME]``: ``attachment`` (a station), ``axle_mass``, ``wheel_offsets`` and the
+  sub-tables ``strut``, ``leg`` and ``tire`` whose keys are the fields of `Strut`, `Leg` and
+  `Tire` (a tire value may be one number for every wheel or a list with one per wheel);
+* ``[runway]``: ``type = "flat"`` (long enough for any run) or ``type = "profile"`` with
+  ``file`` (CSV of distance [m], elevation [m]; ``#`` comments).
+
+Unknown keys are errors that list the valid ones; missing required keys are errors; every
+value is range-checked by the module it builds, and the error names its place in the file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from pathlib import Path
+
+import equinox as eqx
+import numpy as np
+
+from .airframe import Airframe
+from .errors import ParameterError
+from .gear import Gear, stack
+from .leg import Leg
+from .model import STANDARD_GRAVITY, TaxiModel
+from .runway import Runway
+from .strut import Strut
+from .tire import Tire
+
+
+class ConfigError(ParameterError):
+    """A case file that cannot be read or does not match the schema."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Case:
+    """A loaded case: the model, the runway (``None`` for a level one) and where it came from."""
+
+    name: str
+    model: TaxiModel
+    runway: Runway | None
+    source: Path
+    raw: dict
+
+
+def _keys(table: dict, where: str, required: set[str], optional: set[str] = frozenset()) -> None:
+    if not isinstance(table, dict):
+        raise ConfigError(where, type(table).__name__, "a TOML table")
+    unknown = sorted(set(table) - required - set(optional))
+    if unknown:
+        raise ConfigError(f"{where}.{unknown[0]}", table[unknown[0]], f"known keys {sorted(required | set(optional))}")
+    missing = sorted(required - set(table))
+    if missing:
+        raise ConfigError(f"{where}.{missing[0]}", "missing", f"a required key (required: {sorted(required)})")
+
+
+def _module_fields(cls) -> tuple[set[str], set[str]]:
+    """(required, optional) constructor fields of an equinox Module class."""
+    required, optional = set(), set()
+    for f in dataclasses.fields(cls):
+        has_default = f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING
+        (optional if has_default else required).add(f.name)
+    return required, optional
+
+
+def _build(cls, table: dict, where: str, **extra):
+    required, optional = _module_fields(cls)
+    required -= set(extra)
+    _keys(table, where, required, optional)
+    try:
+        return cls(**table, **extra)
+    except ParameterError as err:
+        raise ConfigError(f"{where}.{err.field}", err.value, err.valid) from None
+    except (TypeError, ValueError) as err:
+        raise ConfigError(where, table, f"numbers of the right shape ({err})") from None
+
+
+def _vector3(value, where: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float) if _is_numeric_list(value) else None
+    if arr is None or arr.shape != (3,):
+        raise ConfigError(where, value, "a list of three numbers [x, y, z] in metres")
+    return arr
+
+
+def _is_numeric_list(value) -> bool:
+    return isinstance(value, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError("file", str(path), "an existing TOML file") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(str(path), "malformed TOML", f"valid TOML ({err})") from None
+
+
+def _modes(table: dict, base: Path, stations: list[str]):
+    if "file" in table:
+        _keys(table, "modes", {"file"})
+        path = base / table["file"]
+        table = _read_toml(path)
+        _keys(table, f"{path.name}", set(), {"mode"})
+    else:
+        _keys(table, "modes", set(), {"mode"})
+    entries = table.get("mode", [])
+    n = len(entries)
+    freq, damp, names = np.zeros(n), np.zeros(n), []
+    shapes = np.zeros((len(stations), 3, n))
+    for k, entry in enumerate(entries):
+        where = f"modes.mode[{k}]"
+        _keys(entry, where, {"frequency", "damping", "shape"}, {"name", "generalized_mass"})
+        freq[k], damp[k] = entry["frequency"], entry["damping"]
+        names.append(str(entry.get("name", f"elastic {k + 1}")))
+        m_gen = float(entry.get("generalized_mass", 1.0))
+        if not m_gen > 0:
+            raise ConfigError(f"{where}.generalized_mass", m_gen, "(0, inf) kg")
+        shape = entry["shape"]
+        _keys(shape, f"{where}.shape", set(), set(stations))
+        for station, vec in shape.items():
+            shapes[stations.index(station), :, k] = _vector3(vec, f"{where}.shape.{station}") / np.sqrt(m_gen)
+    return freq, damp, shapes, tuple(names)
+
+
+def _tires(table: dict, where: str, n_wheels: int) -> Tire:
+    per_wheel = []
+    for w in range(n_wheels):
+        wheel = {}
+        for key, value in table.items():
+            if isinstance(value, list):
+                if len(value) != n_wheels:
+                    raise ConfigError(f"{where}.{key}", value, f"one value or a list of {n_wheels} (one per wheel)")
+                value = value[w]
+            wheel[key] = value
+        per_wheel.append(_build(Tire, wheel, where))
+    return stack(per_wheel)
+
+
+def _gear(table: dict, where: str) -> tuple[str, Gear]:
+    _keys(table, where, {"attachment", "axle_mass", "wheel_offsets", "strut", "leg", "tire"})
+    offsets = table["wheel_offsets"]
+    if not _is_numeric_list(offsets) or not offsets:
+        raise ConfigError(f"{where}.wheel_offsets", offsets, "a non-empty list of lateral offsets [m]")
+    strut = _build(Strut, table["strut"], f"{where}.strut")
+    leg = _build(Leg, table["leg"], f"{where}.leg")
+    tires = _tires(table["tire"], f"{where}.tire", len(offsets))
+    gear = _build(Gear, {"axle_mass": table["axle_mass"], "wheel_offsets": offsets}, where, strut=strut, leg=leg, tires=tires)
+    return str(table["attachment"]), gear
+
+
+def _runway(table: dict, base: Path) -> Runway | None:
+    kind = table.get("type", "flat")
+    if kind == "flat":
+        _keys(table, "runway", set(), {"type"})
+        return None
+    if kind == "profile":
+        _keys(table, "runway", {"type", "file"})
+        path = base / table["file"]
+        try:
+            data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
+        except (OSError, ValueError) as err:
+            raise ConfigError("runway.file", str(path), f"a CSV of distance [m], elevation [m] ({err})") from None
+        if data.shape[1] != 2:
+            raise ConfigError("runway.file", str(path), "two columns: distance [m], elevation [m]")
+        try:
+            return Runway.from_samples(data[:, 0], data[:, 1])
+        except ParameterError as err:
+            raise ConfigError(f"runway.file {err.field}", err.value, err.valid) from None
+    raise ConfigError("runway.type", kind, "'flat' or 'profile'")
+
+
+def load_case(path) -> Case:
+    """Read a case TOML file and build the `TaxiModel` (and runway) it describes."""
+    path = Path(path)
+    raw = _read_toml(path)
+    _keys(raw, "case", {"aircraft", "stations", "modes", "gears"}, {"runway"})
+    aircraft = raw["aircraft"]
+    _keys(aircraft, "aircraft", {"mass", "roll_inertia", "pitch_inertia"}, {"name", "pilot_station", "gravity"})
+    stations = raw["stations"]
+    _keys(stations, "stations", set(), set(stations))
+    names = list(stations)
+    xyz = np.stack([_vector3(stations[n], f"stations.{n}") for n in names]) if names else np.zeros((0, 3))
+    freq, damp, shapes, mode_names = _modes(raw["modes"], path.parent, names)
+    airframe_fields = {
+        "mass": aircraft["mass"],
+        "roll_inertia": aircraft["roll_inertia"],
+        "pitch_inertia": aircraft["pitch_inertia"],
+        "station_names": tuple(names),
+        "station_xyz": xyz,
+        "elastic_frequency": freq,
+        "elastic_damping": damp,
+        "elastic_shapes": shapes,
+        "elastic_names": mode_names,
+    }
+    try:
+        airframe = Airframe(**airframe_fields)
+    except ParameterError as err:
+        field = err.field.replace("elastic_frequency", "modes.mode.frequency").replace("elastic_damping", "modes.mode.damping")
+        raise ConfigError(field if field.startswith("modes") else f"aircraft.{field}", err.value, err.valid) from None
+    gears = raw["gears"]
+    if not isinstance(gears, dict) or not gears:
+        raise ConfigError("gears", gears, "one or more [gears.NAME] tables")
+    built = [_gear(table, f"gears.{name}") for name, table in gears.items()]
+    try:
+        model = TaxiModel.build(
+            airframe,
+            [g for _, g in built],
+            list(gears),
+            [a for a, _ in built],
+            pilot_station=aircraft.get("pilot_station", "pilot"),
+            gravity=aircraft.get("gravity", STANDARD_GRAVITY),
+        )
+    except ParameterError as err:
+        raise ConfigError(f"gears/aircraft {err.field}", err.value, err.valid) from None
+    runway = _runway(raw.get("runway", {}), path.parent)
+    return Case(str(aircraft.get("name", path.stem)), model, runway, path, raw)
+
+
+def example_case_path() -> Path:
+    """Path of the shipped example aircraft case (``data/gbj18.toml``)."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "data" / "gbj18.toml", here.parent / "data" / "gbj18.toml"):
+        if candidate.is_file():
+            return candidate
+    raise FileNotFoundError("the example case data/gbj18.toml is not installed with jaxtaxi")
+
+
+def replace(module: eqx.Module, **changes) -> eqx.Module:
+    """A copy of a parameter module with some fields replaced (re-validated)."""
+    return dataclasses.replace(module, **changes)

@@ -1,0 +1,62 @@
+"""A telescopic landing gear: strut, fore-aft leg, axle mass and its wheels.
+
+The strut stands parallel to the body z axis below its attachment station; the axle (mass
+m_u) has a vertical and a fore-aft degree of freedom. Stroke and leg deflection follow from
+the axle position relative to the attachment:
+
+    s     = (z_axle - R_ref) - u_z(attachment)      R_ref: largest tire radius of the gear
+    DEF_x = x_axle - u_x(attachment)
+
+so the reference configuration (all modal coordinates zero) has the strut fully extended
+and the tires just touching a level runway at elevation 0. ``tires`` is a `Tire` whose
+leaves carry a leading wheel axis; every wheel of a gear sits on the same axle height at its
+own lateral offset.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .errors import ParameterError, check_positive, check_range
+from .leg import Leg
+from .strut import Strut
+from .tire import Tire
+
+
+def stack(modules):
+    """Stack equally-structured modules into one whose leaves have a new leading axis."""
+    return jax.tree.map(lambda *leaves: jnp.stack(leaves), *modules)
+
+
+class Gear(eqx.Module):
+    """One landing gear.
+
+    **Arguments:**
+
+    - ``strut``: `Strut`; ``leg``: `Leg`; ``axle_mass``: unsprung mass m_u [kg].
+    - ``tires``: `Tire` with a leading wheel axis (use `stack` on a list of tires).
+    - ``wheel_offsets``: lateral offset y of each wheel from the strut axis [m], shape (n_wheels,).
+    """
+
+    strut: Strut
+    leg: Leg
+    axle_mass: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    tires: Tire
+    wheel_offsets: Float[Array, " n_wheels"] = eqx.field(converter=jnp.asarray)
+
+    def __check_init__(self):
+        check_positive("axle_mass", self.axle_mass)
+        check_range("wheel_offsets", self.wheel_offsets)
+        n_wheels = self.tires.radius.shape[0] if self.tires.radius.ndim else None
+        if n_wheels is None or self.wheel_offsets.shape != (n_wheels,):
+            raise ParameterError(
+                "wheel_offsets.shape", self.wheel_offsets.shape, "(n_wheels,), one per stacked tire"
+            )
+
+    @property
+    def reference_radius(self) -> Float[Array, ""]:
+        """R_ref: the largest unloaded tire radius of the gear [m]."""
+        return jnp.max(self.tires.radius, axis=-1)

@@ -1,0 +1,268 @@
+"""The taxi model: state layout, the pure vector field, output channels and energy.
+
+Degrees of freedom: the airframe modal coordinates q (rigid heave, pitch, roll, then the
+elastic modes; see `jaxtaxi.airframe`) and, for each gear, the axle height above the runway
+datum and the axle fore-aft displacement (see `jaxtaxi.gear`). The airframe equations are
+the paper's eq. 1 with the gear forces as generalised forces,
+
+    q'' + 2*zeta*omega*q' + omega^2*q = sum_gears Phi(A)^T (F_leg, 0, F_strut) + Q_gravity,
+
+and each axle obeys m_u*z'' = sum F_tire_z - F_strut - m_u*g and
+m_u*(x'' + dV/dt) = sum F_tire_x - F_leg (the fore-aft equation is written in the frame
+moving with the prescribed speed). The pilot's vertical acceleration is Phi_z(pilot) . q''
+(paper eq. 3: rigid plus elastic). Everything here is pure and jit/vmap/grad-friendly; the
+gears and the wheels are vectorised with `jax.vmap`, the tire springs are arrays.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .airframe import Airframe
+from .errors import ParameterError, check_positive
+from .gear import Gear, stack
+from .leg import leg_energy, leg_force
+from .maneuver import Maneuver
+from .runway import Runway
+from .strut import stored_energy, strut_force
+from .tire import contact_force, spring_deflections, spring_energy, unbalance_force
+
+STANDARD_GRAVITY = 9.80665
+
+
+class TaxiModel(eqx.Module):
+    """An aircraft on its gears: the airframe, the stacked gears and where they attach.
+
+    Build it with `TaxiModel.build`. ``gears`` carries a leading gear axis on every leaf.
+    """
+
+    airframe: Airframe
+    gears: Gear
+    gear_names: tuple[str, ...] = eqx.field(static=True)
+    attachment_indices: tuple[int, ...] = eqx.field(static=True)
+    pilot_index: int = eqx.field(static=True)
+    gravity: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=STANDARD_GRAVITY)
+
+    @classmethod
+    def build(
+        cls,
+        airframe: Airframe,
+        gears: Sequence[Gear],
+        gear_names: Sequence[str],
+        attachments: Sequence[str],
+        pilot_station: str = "pilot",
+        gravity: float = STANDARD_GRAVITY,
+    ) -> "TaxiModel":
+        """Assemble a model; ``attachments[i]`` is the airframe station of ``gears[i]``."""
+        if not (len(gears) == len(gear_names) == len(attachments)) or not gears:
+            raise ParameterError("gears", len(gears), "one or more, each with a name and an attachment")
+        shapes = {(g.tires.n_springs, g.tires.radius.shape) for g in gears}
+        if len(shapes) != 1:
+            raise ParameterError(
+                "gears (n_springs, wheels)", sorted(shapes), "the same spring count and wheel count on every gear"
+            )
+        check_positive("gravity", gravity)
+        return cls(
+            airframe=airframe,
+            gears=stack(gears),
+            gear_names=tuple(gear_names),
+            attachment_indices=tuple(airframe.station_index(a) for a in attachments),
+            pilot_index=airframe.station_index(pilot_station),
+            gravity=gravity,
+        )
+
+    @property
+    def n_gears(self) -> int:
+        return len(self.gear_names)
+
+
+class TaxiState(eqx.Module):
+    """State of the taxi model.
+
+    - ``q``, ``q_rate``: modal coordinates [kg**0.5 m] and rates, shape (n_modes,).
+    - ``axle_z``, ``axle_z_rate``: axle heights above the runway datum [m], shape (n_gears,).
+    - ``axle_x``, ``axle_x_rate``: axle fore-aft displacements [m], shape (n_gears,).
+    """
+
+    q: Float[Array, " n_modes"]
+    q_rate: Float[Array, " n_modes"]
+    axle_z: Float[Array, " n_gears"]
+    axle_z_rate: Float[Array, " n_gears"]
+    axle_x: Float[Array, " n_gears"]
+    axle_x_rate: Float[Array, " n_gears"]
+
+
+class GearResponse(eqx.Module):
+    """Per-gear quantities at one instant (leading gear axis; tire forces add a wheel axis)."""
+
+    stroke: Array
+    stroke_rate: Array
+    strut_force: Array
+    pneumatic_force: Array
+    hydraulic_force: Array
+    leg_deflection: Array
+    leg_force: Array
+    tire_force_x: Array
+    tire_force_z: Array
+
+
+def _gear(gear: Gear, u_att, v_att, station_x, axle, axle_rate, distance, speed, accel, gravity, runway):
+    """Accelerations of one axle and the forces it puts on the airframe."""
+    axle_z, axle_x = axle
+    axle_z_rate, axle_x_rate = axle_rate
+    stroke = axle_z - gear.reference_radius - u_att[1]
+    stroke_rate = axle_z_rate - v_att[1]
+    deflection = axle_x - u_att[0]
+    deflection_rate = axle_x_rate - v_att[0]
+    f_leg, f_leg_axial = leg_force(gear.leg, stroke, gear.strut.stroke, deflection, deflection_rate)
+    f_strut, f_gas, f_hyd = strut_force(gear.strut, stroke, stroke_rate, f_leg)
+    f_strut = f_strut + f_leg_axial
+
+    rolled = distance + axle_x
+    rolled_rate = speed + axle_x_rate
+    x_axle = distance + station_x + axle_x
+
+    def wheel(tire):
+        angle, spin = rolled / tire.rolling_radius, rolled_rate / tire.rolling_radius
+        fx, fz, _ = contact_force(
+            tire, (x_axle, axle_z), (rolled_rate, axle_z_rate), angle, spin, runway.elevation_at
+        )
+        ux, uz = unbalance_force(tire, angle, spin, accel / tire.rolling_radius)
+        return fx + ux, fz + uz
+
+    fx, fz = jax.vmap(wheel)(gear.tires)
+    z_acc = (jnp.sum(fz) - f_strut) / gear.axle_mass - gravity
+    x_acc = (jnp.sum(fx) - f_leg) / gear.axle_mass - accel
+    response = GearResponse(stroke, stroke_rate, f_strut, f_gas, f_hyd, deflection, f_leg, fx, fz)
+    return z_acc, x_acc, response
+
+
+def modal_acceleration(airframe: Airframe, q, q_rate, modal_force):
+    """Paper eq. 1 for every mode: q'' = F - 2*zeta*omega*q' - omega^2*q [kg^0.5 m/s^2]."""
+    omega, zeta = airframe.omega(), airframe.zeta()
+    return modal_force - 2 * zeta * omega * q_rate - omega**2 * q
+
+
+def evaluate(t, state: TaxiState, model: TaxiModel, runway: Runway, maneuver: Maneuver):
+    """Time derivative of ``state`` at time ``t`` [s], and the per-gear `GearResponse`."""
+    af = model.airframe
+    shapes = af.shapes()
+    att = jnp.asarray(model.attachment_indices)
+    phi_att = shapes[att][:, (0, 2), :]  # (n_gears, 2 [x, z], n_modes)
+    u_att = phi_att @ state.q
+    v_att = phi_att @ state.q_rate
+    station_x = af.station_xyz[att, 0]
+
+    distance, speed, accel = maneuver.distance(t), maneuver.speed(t), maneuver.acceleration
+    z_acc, x_acc, gears = jax.vmap(
+        _gear, in_axes=(0, 0, 0, 0, 0, 0, None, None, None, None, None)
+    )(
+        model.gears,
+        u_att,
+        v_att,
+        station_x,
+        (state.axle_z, state.axle_x),
+        (state.axle_z_rate, state.axle_x_rate),
+        distance,
+        speed,
+        accel,
+        model.gravity,
+        runway,
+    )
+    gear_forces = jnp.stack([gears.leg_force, gears.strut_force], axis=1)  # (n_gears, 2)
+    modal_force = jnp.einsum("gcm,gc->m", phi_att, gear_forces) + af.gravity_force(model.gravity)
+    q_acc = modal_acceleration(af, state.q, state.q_rate, modal_force)
+    derivative = TaxiState(state.q_rate, q_acc, state.axle_z_rate, z_acc, state.axle_x_rate, x_acc)
+    return derivative, gears
+
+
+def vector_field(t, state: TaxiState, args):
+    """diffrax vector field; ``args = (model, runway, maneuver)``."""
+    derivative, _ = evaluate(t, state, *args)
+    return derivative
+
+
+CHANNELS = {
+    "pilot_az": "pilot vertical acceleration, gravity removed [m/s^2], (n_t,)",
+    "station_az": "vertical acceleration at every airframe station [m/s^2], (n_t, n_stations)",
+    "modal_coordinates": "modal coordinates q [kg^0.5 m], (n_t, n_modes)",
+    "strut_stroke": "strut stroke from full extension [m], (n_t, n_gears)",
+    "strut_force": "total strut axial force, + compression [N], (n_t, n_gears)",
+    "pneumatic_force": "pneumatic (gas) strut force [N], (n_t, n_gears)",
+    "hydraulic_force": "hydraulic (orifice) strut force [N], (n_t, n_gears)",
+    "leg_deflection": "fore-aft leg deflection, + forward [m], (n_t, n_gears)",
+    "leg_force": "fore-aft leg force on the airframe, + forward [N], (n_t, n_gears)",
+    "tire_force_z": "vertical ground force per wheel, + up [N], (n_t, n_gears, n_wheels)",
+    "tire_force_x": "fore-aft ground force per wheel, + forward [N], (n_t, n_gears, n_wheels)",
+}
+
+
+def outputs(t, state: TaxiState, model: TaxiModel, runway: Runway, maneuver: Maneuver, channels):
+    """The requested output channels (names in `CHANNELS`) at one instant, as a dict."""
+    derivative, gears = evaluate(t, state, model, runway, maneuver)
+    shapes_z = model.airframe.shapes()[:, 2, :]
+    station_az = shapes_z @ derivative.q_rate
+    available = {
+        "pilot_az": lambda: station_az[model.pilot_index],
+        "station_az": lambda: station_az,
+        "modal_coordinates": lambda: state.q,
+        "strut_stroke": lambda: gears.stroke,
+        "strut_force": lambda: gears.strut_force,
+        "pneumatic_force": lambda: gears.pneumatic_force,
+        "hydraulic_force": lambda: gears.hydraulic_force,
+        "leg_deflection": lambda: gears.leg_deflection,
+        "leg_force": lambda: gears.leg_force,
+        "tire_force_z": lambda: gears.tire_force_z,
+        "tire_force_x": lambda: gears.tire_force_x,
+    }
+    return {name: available[name]() for name in channels}
+
+
+def check_channels(channels) -> tuple[str, ...]:
+    """Validate channel names; returns them as a tuple with ``pilot_az`` first."""
+    unknown = [c for c in channels if c not in CHANNELS]
+    if unknown:
+        raise ParameterError("channels", unknown, f"names among {sorted(CHANNELS)}")
+    return ("pilot_az",) + tuple(c for c in dict.fromkeys(channels) if c != "pilot_az")
+
+
+def mechanical_energy(t, state: TaxiState, model: TaxiModel, runway: Runway, maneuver: Maneuver):
+    """Kinetic plus potential energy [J]: modes, axles, gas/oil/stops, leg, tire springs, gravity.
+
+    Conserved when every damper is zero, the runway is level and the tires are round.
+    """
+    af = model.airframe
+    omega = af.omega()
+    phi_att = af.shapes()[jnp.asarray(model.attachment_indices)][:, (0, 2), :]
+    u_att = phi_att @ state.q
+    distance = maneuver.distance(t)
+    station_x = af.station_xyz[jnp.asarray(model.attachment_indices), 0]
+    g = model.gravity
+
+    def gear_energy(gear, u, x_st, axle_z, axle_z_rate, axle_x, axle_x_rate):
+        stroke = axle_z - gear.reference_radius - u[1]
+        kinetic = 0.5 * gear.axle_mass * (axle_z_rate**2 + axle_x_rate**2)
+        potential = (
+            stored_energy(gear.strut, stroke)
+            + leg_energy(gear.leg, stroke, gear.strut.stroke, axle_x - u[0])
+            + gear.axle_mass * g * axle_z
+        )
+
+        def wheel(tire):
+            angle = (distance + axle_x) / tire.rolling_radius
+            delta = spring_deflections(tire, distance + x_st + axle_x, axle_z, angle, runway.elevation_at)
+            return spring_energy(tire, delta)
+
+        return kinetic + potential + jnp.sum(jax.vmap(wheel)(gear.tires))
+
+    gears = jax.vmap(gear_energy)(
+        model.gears, u_att, station_x, state.axle_z, state.axle_z_rate, state.axle_x, state.axle_x_rate
+    )
+    modal = 0.5 * jnp.sum(state.q_rate**2) + 0.5 * jnp.sum(omega**2 * state.q**2)
+    gravity = af.mass * g * af.cg_height(state.q)
+    return modal + gravity + jnp.sum(gears)

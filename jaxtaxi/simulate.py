@@ -1,0 +1,323 @@
+"""Integrate a taxi run with diffrax: `solve` (pure, differentiable) and `simulate` (checked).
+
+`solve` starts from the solved static equilibrium and returns the requested output channels
+on a uniform time grid; it is pure, so it can be jitted, vmapped (`jaxtaxi.sweep`) and
+differentiated. `simulate` is the user-facing call: it validates the inputs (runway long
+enough, rates and durations in range, float64 active), compiles once per model structure,
+integrates in segments with a progress bar for long runs, and raises `SimulationError` naming
+the time and the state components when a solve fails instead of returning NaN.
+
+Default solver: Tsit5 at a fixed step of 1/(2*output_rate) (0.49 ms at 1024 Hz). The model is
+not stiff (its fastest linear dynamics, the stop-free wheel hop and the local airframe modes,
+sit well inside Tsit5's stability region at that step; see README "Solver choice"), and the
+kinks of the tire contact make adaptive steps reject often, so a fixed step is both cheaper
+and identical for every member of a vmapped sweep.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .errors import ParameterError, SimulationError, check_positive
+from .equilibrium import static_equilibrium
+from .maneuver import Maneuver
+from .model import TaxiModel, TaxiState, check_channels, outputs, vector_field
+from .runway import Runway
+
+MIN_OUTPUT_RATE = 256.0
+
+
+class SolverOptions(eqx.Module):
+    """How to integrate.
+
+    - ``method``: ``"fixed"`` (Tsit5, constant step) or ``"adaptive"`` (Tsit5 with a PI
+      controller).
+    - ``max_step``: largest fixed step [s]; the step is output_period/k for the smallest
+      integer k that keeps it below ``max_step``.
+    - ``rtol``, ``atol``: tolerances of the adaptive controller.
+    - ``max_steps``: step budget of an adaptive solve.
+    """
+
+    method: Literal["fixed", "adaptive"] = eqx.field(static=True, default="fixed")
+    max_step: float = eqx.field(static=True, default=5e-4)
+    rtol: float = eqx.field(static=True, default=1e-6)
+    atol: float = eqx.field(static=True, default=1e-8)
+    max_steps: int = eqx.field(static=True, default=2_000_000)
+
+    def __check_init__(self):
+        if self.method not in ("fixed", "adaptive"):
+            raise ParameterError("solver.method", self.method, "'fixed' or 'adaptive'")
+        check_positive("solver.max_step", self.max_step)
+        check_positive("solver.rtol", self.rtol)
+        check_positive("solver.atol", self.atol)
+        if int(self.max_steps) < 1:
+            raise ParameterError("solver.max_steps", self.max_steps, "integers >= 1")
+
+
+class Response(eqx.Module):
+    """Result of a run: ``time`` [s], ``speed`` [m/s], ``distance`` [m] of the CG and the
+    output ``channels`` (dict name -> array with a leading time axis; see `model.CHANNELS`).
+    ``pilot_az`` [m/s^2] is always present."""
+
+    time: jax.Array
+    speed: jax.Array
+    distance: jax.Array
+    channels: dict
+
+    @property
+    def pilot_az(self):
+        return self.channels["pilot_az"]
+
+
+def output_times(duration: float, output_rate: float) -> np.ndarray:
+    """Uniform output grid 0, 1/rate, ..., up to ``duration`` [s]."""
+    n = int(math.floor(duration * output_rate + 1e-9)) + 1
+    return np.arange(n) / output_rate
+
+
+def _segment(model, runway, maneuver, y0: TaxiState, ts, channels, solver: SolverOptions, n_steps: int):
+    """Integrate from ts[0] to ts[-1] saving ``channels`` at ``ts``; returns (outputs, y1, result).
+
+    ``channels=None`` saves the full state instead. ``n_steps`` is the exact step count of a
+    fixed-step solve (ignored when adaptive).
+    """
+    args = (model, runway, maneuver)
+
+    def save(t, y, args):
+        return y if channels is None else outputs(t, y, *args, channels)
+
+    if solver.method == "fixed":
+        controller = diffrax.ConstantStepSize()
+        max_steps = n_steps
+    else:
+        controller = diffrax.PIDController(rtol=solver.rtol, atol=solver.atol, pcoeff=0.3, icoeff=0.4)
+        max_steps = solver.max_steps
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(vector_field),
+        diffrax.Tsit5(),
+        t0=ts[0],
+        t1=ts[-1],
+        dt0=(ts[-1] - ts[0]) / n_steps,
+        y0=y0,
+        args=args,
+        saveat=diffrax.SaveAt(subs=[diffrax.SubSaveAt(ts=ts, fn=save), diffrax.SubSaveAt(t1=True)]),
+        stepsize_controller=controller,
+        max_steps=max_steps,
+        adjoint=diffrax.RecursiveCheckpointAdjoint(checkpoints=min(max_steps, 4096)),
+        throw=False,
+    )
+    saved, final = sol.ys
+    return saved, jax.tree.map(lambda a: a[-1], final), sol.result
+
+
+def steps_per_sample(output_rate: float, solver: SolverOptions) -> int:
+    """Fixed steps per output period: the smallest k with period/k <= ``solver.max_step``."""
+    return max(1, math.ceil(1.0 / (output_rate * solver.max_step) - 1e-9))
+
+
+def solve(
+    model: TaxiModel,
+    runway: Runway,
+    maneuver: Maneuver,
+    *,
+    output_rate: float = 1024.0,
+    channels: tuple[str, ...] = ("pilot_az",),
+    solver: SolverOptions = SolverOptions(),
+):
+    """Pure run from the static equilibrium: returns (channels dict, equilibrium residual, result).
+
+    jit-, vmap- and grad-compatible; performs no input checks (see `simulate`).
+    """
+    channels = check_channels(channels)
+    ts = output_times(maneuver.duration, output_rate)
+    y0, residual = static_equilibrium(model, runway, maneuver)
+    n_steps = (len(ts) - 1) * steps_per_sample(output_rate, solver)
+    saved, _, result = _segment(model, runway, maneuver, y0, jnp.asarray(ts), channels, solver, n_steps)
+    return saved, residual, result
+
+
+def required_runway(model: TaxiModel, maneuver: Maneuver) -> tuple[float, float]:
+    """First and last runway distance [m] the tire springs can reach during the run."""
+    xs = np.asarray(model.airframe.station_xyz)[list(model.attachment_indices), 0]
+    tires = model.gears.tires
+    half_span = min(math.pi / 2, (tires.n_springs - 1) / 2 * float(np.max(tires.spring_spacing)))
+    reach = float(np.max(tires.radius)) * max(math.sin(half_span), 0.0) + 0.05  # + leg deflection margin
+    start = float(maneuver.distance(0.0))
+    end = float(maneuver.distance(maneuver.duration))
+    return start + xs.min() - reach, end + xs.max() + reach
+
+
+TRACE_COUNTS = {"equilibrium": 0, "segment": 0}
+
+
+@eqx.filter_jit
+def _equilibrium_jit(model, runway, maneuver):
+    TRACE_COUNTS["equilibrium"] += 1
+    return static_equilibrium(model, runway, maneuver)
+
+
+@eqx.filter_jit
+def _segment_jit(model, runway, maneuver, y0, ts, channels, solver, n_steps):
+    TRACE_COUNTS["segment"] += 1
+    return _segment(model, runway, maneuver, y0, ts, channels, solver, n_steps)
+
+
+def check_float64() -> None:
+    """Raise unless JAX runs in float64 (jaxtaxi does not flip the global flag itself)."""
+    if jnp.zeros(()).dtype != jnp.float64:
+        raise RuntimeError(
+            "jaxtaxi needs float64: call jax.config.update('jax_enable_x64', True) before using it"
+        )
+
+
+def check_run(model: TaxiModel, runway: Runway, maneuver: Maneuver, output_rate: float) -> None:
+    """Input checks shared by `simulate` and the sweeps (raise `ParameterError`)."""
+    check_float64()
+    if not output_rate >= MIN_OUTPUT_RATE:
+        raise ParameterError("output_rate", output_rate, f"[{MIN_OUTPUT_RATE:g}, inf) Hz")
+    first, last = required_runway(model, maneuver)
+    have = (float(runway.start), float(runway.end))
+    if first < have[0] or last > have[1]:
+        raise ParameterError(
+            "runway",
+            f"[{have[0]:.2f}, {have[1]:.2f}] m",
+            f"a profile covering at least [{first:.2f}, {last:.2f}] m for this run "
+            "(jaxtaxi never extrapolates a runway)",
+        )
+
+
+EQUILIBRIUM_TOLERANCE = 1e-9  # max |acceleration| left by the Newton solve, in g
+
+
+def _check_equilibrium(residual, model) -> None:
+    tol = EQUILIBRIUM_TOLERANCE * float(model.gravity)
+    if not float(residual) <= tol:
+        raise SimulationError(
+            f"static equilibrium not found at the start of the run: largest residual acceleration "
+            f"{float(residual):.3g} (tolerance {tol:.1g}); check that the struts can carry the weight "
+            "within their stroke and that every gear touches the runway"
+        )
+
+
+def _segments(n_intervals: int, target: int) -> int:
+    """Number of equal segments (a divisor of ``n_intervals``) closest to ``target`` samples each."""
+    best = 1
+    for k in range(1, n_intervals + 1):
+        if n_intervals % k == 0 and abs(n_intervals / k - target) < abs(n_intervals / best - target):
+            best = k
+    return best
+
+
+def simulate(
+    model: TaxiModel,
+    runway: Runway,
+    maneuver: Maneuver,
+    *,
+    output_rate: float = 1024.0,
+    channels: tuple[str, ...] = ("pilot_az",),
+    solver: SolverOptions = SolverOptions(),
+    progress: bool = False,
+    segment_duration: float = 5.0,
+    initial_state: TaxiState | None = None,
+) -> Response:
+    """Simulate a taxi run from static equilibrium and return the output channels.
+
+    **Arguments:**
+
+    - ``model``, ``runway``, ``maneuver``: the aircraft, the ground and the speed profile.
+    - ``output_rate``: output sample rate [Hz], >= 256 (default 1024).
+    - ``channels``: output channel names (see `jaxtaxi.model.CHANNELS`); ``pilot_az`` always.
+    - ``solver``: `SolverOptions`.
+    - ``progress``: show a progress bar (stderr) over the integration segments.
+    - ``segment_duration``: approximate length of one compiled integration segment [s].
+    - ``initial_state``: start here instead of the static equilibrium (e.g. a plucked mode).
+
+    Raises `ParameterError` for bad input and `SimulationError` when the equilibrium or the
+    integration fails (with the time reached and the offending state components).
+    """
+    channels = check_channels(channels)
+    check_run(model, runway, maneuver, output_rate)
+    check_positive("segment_duration", segment_duration)
+    ts = output_times(maneuver.duration, output_rate)
+    if initial_state is None:
+        y0, residual = _equilibrium_jit(model, runway, maneuver)
+        _check_equilibrium(residual, model)
+    else:
+        y0 = initial_state
+
+    n_intervals = len(ts) - 1
+    n_seg = _segments(n_intervals, max(1, round(segment_duration * output_rate)))
+    per_seg = n_intervals // n_seg
+    n_steps = per_seg * steps_per_sample(output_rate, solver)
+    pieces = []
+    segments = range(n_seg)
+    if progress:
+        from tqdm import tqdm
+
+        segments = tqdm(segments, desc="simulating", unit="segment", leave=False)
+    y = y0
+    for k in segments:
+        ts_k = ts[k * per_seg : (k + 1) * per_seg + 1]
+        y_start = y
+        saved, y, result = _segment_jit(model, runway, maneuver, y_start, jnp.asarray(ts_k), channels, solver, n_steps)
+        saved = {name: np.asarray(v) for name, v in saved.items()}
+        if not (_all_finite(saved) and result == diffrax.RESULTS.successful):
+            _raise_failure(model, runway, maneuver, y_start, ts_k, solver, n_steps, result)
+        pieces.append({name: v if k == 0 else v[1:] for name, v in saved.items()})
+    out = {name: np.concatenate([p[name] for p in pieces]) for name in channels}
+    return Response(
+        time=ts,
+        speed=np.asarray(maneuver.speed(ts)),
+        distance=np.asarray(maneuver.distance(ts)),
+        channels=out,
+    )
+
+
+def _all_finite(tree) -> bool:
+    return all(bool(np.all(np.isfinite(np.asarray(leaf)))) for leaf in jax.tree.leaves(tree))
+
+
+def _state_labels(model: TaxiModel) -> dict[str, list[str]]:
+    modes = list(model.airframe.mode_names)
+    gears = list(model.gear_names)
+    return {
+        "q": modes,
+        "q_rate": modes,
+        "axle_z": gears,
+        "axle_z_rate": gears,
+        "axle_x": gears,
+        "axle_x_rate": gears,
+    }
+
+
+def _raise_failure(model, runway, maneuver, y_start, ts, solver, n_steps, result):
+    """Re-run the failed segment saving full states and raise a `SimulationError` that names
+    the first output time with a non-finite state and the components that went bad."""
+    states, _, _ = _segment(model, runway, maneuver, y_start, jnp.asarray(ts), None, solver, n_steps)
+    labels = _state_labels(model)
+    fields = list(labels)
+    values = {f: np.asarray(getattr(states, f)) for f in fields}
+    finite = np.all([np.all(np.isfinite(values[f]), axis=1) for f in fields], axis=0)
+    first_bad = int(np.argmin(finite)) if not np.all(finite) else len(ts) - 1
+    last_good = max(first_bad - 1, 0)
+    bad = [
+        f"{f}[{labels[f][i]}]"
+        for f in fields
+        for i in np.flatnonzero(~np.isfinite(values[f][first_bad]))
+    ]
+    good = ", ".join(
+        f"{f}[{labels[f][i]}]={values[f][last_good][i]:.4g}" for f in ("axle_z", "axle_x") for i in range(len(labels[f]))
+    )
+    reason = "non-finite state" if bad else str(result)
+    raise SimulationError(
+        f"integration failed ({reason}) between t = {ts[last_good]:.6g} s and t = {ts[first_bad]:.6g} s; "
+        f"bad components: {', '.join(bad[:12]) or 'none (solver stopped: ' + str(result) + ')'}; "
+        f"last finite axle state: {good}"
+    )

@@ -1,0 +1,256 @@
+"""Gas-oil (oleo-pneumatic) shock strut: paper eqs. 4-8, end stops and optional friction.
+
+Stroke ``s`` (the paper's DEF) is the closure from full extension [m], positive in
+compression; the stroke rate ``v`` is positive while compressing. Forces are positive in
+compression: they push the airframe up and the axle down.
+
+* Pneumatic force (eq. 4), polytropic: F = Pa0*Aa*(V0/(V0 - Aa*s_gas))**n.
+* Oil compressibility in series with the gas (eqs. 6-7): s = s_gas(F) + F*V_oil/(beta*Aa**2).
+  Eq. 7 is solved for F given s by Newton's method inside `jax.lax.custom_root`, so the
+  gradient comes from the implicit-function theorem, not from the iterations.
+* Hydraulic force (eq. 8), sign-preserving: F = rho*Ah**3/(2*(Cd*An)**2) * v*|v|, with the
+  compression orifice area for v > 0 and the (smaller) rebound one for v < 0. v*|v| has zero
+  slope at v = 0, so switching the coefficient there leaves the force C1-continuous.
+* Top and bottom stops: penalty springs (and dampers) that engage beyond s = 0 and s = stroke
+  through a C1 ramp of width ``stop_transition``; exactly zero force inside the stroke.
+* Friction (off by default, as in the paper): seal friction mu_s*F_gas and bearing friction
+  mu_b*(|N_upper| + |N_lower|) from the fore-aft leg load, regularised by tanh(v/v_f).
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
+
+_NEWTON_ITERATIONS = 6
+
+
+class Strut(eqx.Module):
+    """Parameters of one gas-oil strut (all SI).
+
+    **Arguments:**
+
+    - ``stroke``: total stroke S [m].
+    - ``pneumatic_area``: Aa [m^2]; ``hydraulic_area``: Ah [m^2].
+    - ``extended_pressure``: gas pressure at full extension Pa0 [Pa].
+    - ``extended_volume``: gas volume at full extension V0 [m^3]; V0 > Aa*S.
+    - ``polytropic_exponent``: n, in [1, 1.4].
+    - ``oil_volume`` [m^3], ``oil_bulk_modulus`` beta [Pa], ``oil_density`` rho [kg/m^3].
+    - ``discharge_coefficient``: Cd [-], in (0, 1].
+    - ``orifice_area_compression``, ``orifice_area_extension``: net orifice areas An [m^2].
+    - ``top_stop_stiffness``, ``bottom_stop_stiffness`` [N/m], ``stop_damping`` [N s/m],
+      ``stop_transition``: width of the C1 stop engagement ramp [m].
+    - ``seal_friction``: mu_s [-]; ``bearing_friction``: mu_b [-]; ``friction_velocity``: v_f [m/s].
+    - ``bearing_spacing``: b0, bearing spacing at full extension [m] (b = b0 + s).
+    - ``axle_arm``: l0, axle distance below the lower bearing at full extension [m] (l = l0 - s).
+    """
+
+    stroke: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    pneumatic_area: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    hydraulic_area: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    extended_pressure: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    extended_volume: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    polytropic_exponent: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    oil_volume: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    oil_bulk_modulus: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    oil_density: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    discharge_coefficient: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    orifice_area_compression: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    orifice_area_extension: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    top_stop_stiffness: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=5e7)
+    bottom_stop_stiffness: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=2e8)
+    stop_damping: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=2e5)
+    stop_transition: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=5e-4)
+    seal_friction: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    bearing_friction: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    friction_velocity: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=2e-3)
+    bearing_spacing: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.2)
+    axle_arm: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.6)
+
+    def __check_init__(self):
+        for name in (
+            "stroke",
+            "pneumatic_area",
+            "hydraulic_area",
+            "extended_pressure",
+            "extended_volume",
+            "oil_volume",
+            "oil_bulk_modulus",
+            "oil_density",
+            "orifice_area_compression",
+            "orifice_area_extension",
+            "stop_transition",
+            "friction_velocity",
+            "bearing_spacing",
+        ):
+            check_positive(name, getattr(self, name))
+        for name in (
+            "top_stop_stiffness",
+            "bottom_stop_stiffness",
+            "stop_damping",
+            "seal_friction",
+            "bearing_friction",
+            "axle_arm",
+        ):
+            check_nonnegative(name, getattr(self, name))
+        check_range("polytropic_exponent", self.polytropic_exponent, 1.0, 1.4)
+        check_range("discharge_coefficient", self.discharge_coefficient, 0.0, 1.0, low_open=True)
+        if is_concrete(self.stroke, self.extended_volume, self.pneumatic_area, self.hydraulic_area, self.orifice_area_compression, self.orifice_area_extension):
+            max_stroke = float(self.extended_volume / self.pneumatic_area)
+            if float(self.stroke) >= max_stroke:
+                raise ParameterError(
+                    "stroke",
+                    float(self.stroke),
+                    f"(0, {max_stroke:g}) m: the gas volume V0 - Aa*S must stay positive",
+                )
+            for name in ("orifice_area_compression", "orifice_area_extension"):
+                if float(getattr(self, name)) > float(self.hydraulic_area):
+                    raise ParameterError(
+                        name, float(getattr(self, name)), f"(0, hydraulic_area = {float(self.hydraulic_area):g}] m^2"
+                    )
+
+    @property
+    def preload(self) -> Float[Array, ""]:
+        """Pneumatic force at full extension Pa0*Aa [N]."""
+        return self.extended_pressure * self.pneumatic_area
+
+    @property
+    def oil_compliance(self) -> Float[Array, ""]:
+        """Series oil compliance V_oil/(beta*Aa^2) [m/N] (eq. 6)."""
+        return self.oil_volume / (self.oil_bulk_modulus * self.pneumatic_area**2)
+
+
+def pneumatic_force(strut: Strut, gas_stroke):
+    """Eq. 4: pneumatic force [N] for the gas part of the stroke ``gas_stroke`` [m]."""
+    v0, aa = strut.extended_volume, strut.pneumatic_area
+    return strut.preload * (v0 / (v0 - aa * gas_stroke)) ** strut.polytropic_exponent
+
+
+def gas_stroke(strut: Strut, force):
+    """Eq. 5: the gas part of the stroke [m] at pneumatic force ``force`` [N]."""
+    ratio = strut.preload / force
+    return strut.extended_volume / strut.pneumatic_area * (1 - ratio ** (1 / strut.polytropic_exponent))
+
+
+def stroke_at_pneumatic_force(strut: Strut, force):
+    """Eq. 7: total stroke [m] (gas plus oil) at pneumatic force ``force`` [N]."""
+    return gas_stroke(strut, force) + force * strut.oil_compliance
+
+
+def pneumatic_force_at_stroke(strut: Strut, stroke):
+    """Inverse of eq. 7: the pneumatic force [N] at total stroke ``stroke`` [m].
+
+    Solves g(s_gas) = s_gas + c*F(s_gas) - stroke = 0, which is increasing and convex, by
+    Newton's method from s_gas = min(stroke, 0.999*V0/Aa) where g > 0, so the iterates
+    decrease monotonically to the root. Gradients use the implicit-function theorem.
+    """
+    c = strut.oil_compliance
+
+    def residual(s_gas):
+        return s_gas + c * pneumatic_force(strut, s_gas) - stroke
+
+    def newton(f, s_start):
+        def step(_, s):
+            value, slope = jax.jvp(f, (s,), (jnp.ones_like(s),))
+            return s - value / slope
+
+        return jax.lax.fori_loop(0, _NEWTON_ITERATIONS, step, s_start)
+
+    def tangent_solve(g, y):
+        return y / g(jnp.ones_like(y))
+
+    s_max = 0.999 * strut.extended_volume / strut.pneumatic_area
+    start = jnp.minimum(jax.lax.stop_gradient(stroke), jax.lax.stop_gradient(s_max))
+    s_gas = jax.lax.custom_root(residual, start, newton, tangent_solve)
+    return pneumatic_force(strut, s_gas)
+
+
+def hydraulic_coefficients(strut: Strut):
+    """Quadratic damping coefficients rho*Ah^3/(2*(Cd*An)^2) [N s^2/m^2]: (compression, rebound)."""
+    k = strut.oil_density * strut.hydraulic_area**3 / 2
+    cd = strut.discharge_coefficient
+    return (
+        k / (cd * strut.orifice_area_compression) ** 2,
+        k / (cd * strut.orifice_area_extension) ** 2,
+    )
+
+
+def hydraulic_force(strut: Strut, rate):
+    """Eq. 8: sign-preserving orifice force [N] at stroke rate ``rate`` [m/s]."""
+    k_comp, k_ext = hydraulic_coefficients(strut)
+    return jnp.where(rate > 0, k_comp, k_ext) * rate * jnp.abs(rate)
+
+
+def _ramp(x, width):
+    """C1 ramp: 0 for x <= 0, x^2/(2w) for 0 < x < w, x - w/2 beyond."""
+    xp = jnp.clip(x, 0.0, width)
+    return jnp.where(x < width, xp**2 / (2 * width), x - width / 2)
+
+
+def _ramp_integral(x, width):
+    """Integral of `_ramp` from 0 to x (the stop's stored energy per unit stiffness) [m^2]."""
+    xp = jnp.clip(x, 0.0, width)
+    return jnp.where(x < width, xp**3 / (6 * width), x**2 / 2 - width * x / 2 + width**2 / 6)
+
+
+def stop_force(strut: Strut, stroke, rate):
+    """Top-out (s < 0) and bottoming (s > S) penalty force [N], positive in compression."""
+    w = strut.stop_transition
+    past_bottom, past_top = stroke - strut.stroke, -stroke
+    engaged = jnp.clip(past_bottom / w, 0, 1) + jnp.clip(past_top / w, 0, 1)
+    return (
+        strut.bottom_stop_stiffness * _ramp(past_bottom, w)
+        - strut.top_stop_stiffness * _ramp(past_top, w)
+        + strut.stop_damping * engaged * rate
+    )
+
+
+def friction_force(strut: Strut, stroke, rate, gas_force, side_load):
+    """Seal plus bearing friction [N], opposing the stroke rate (smooth tanh sign).
+
+    ``side_load`` is the fore-aft load at the axle [N]; the bearing normal forces are
+    N_upper = F*l/b and N_lower = F*(l + b)/b with b = b0 + s and l = l0 - s.
+    """
+    b = strut.bearing_spacing + stroke
+    arm = jnp.maximum(strut.axle_arm - stroke, 0.0)
+    normal = jnp.abs(side_load) * (2 * arm + b) / b
+    magnitude = strut.seal_friction * jnp.abs(gas_force) + strut.bearing_friction * normal
+    return magnitude * jnp.tanh(rate / strut.friction_velocity)
+
+
+def strut_force(strut: Strut, stroke, rate, side_load):
+    """Total axial force [N] and its pneumatic and hydraulic parts, positive in compression."""
+    f_gas = pneumatic_force_at_stroke(strut, stroke)
+    f_hyd = hydraulic_force(strut, rate)
+    total = (
+        f_gas
+        + f_hyd
+        + stop_force(strut, stroke, rate)
+        + friction_force(strut, stroke, rate, f_gas, side_load)
+    )
+    return total, f_gas, f_hyd
+
+
+def stored_energy(strut: Strut, stroke):
+    """Elastic energy [J] stored at ``stroke`` relative to full extension: gas + oil + stops."""
+    f = pneumatic_force_at_stroke(strut, stroke)
+    s_gas = gas_stroke(strut, f)
+    v0, aa, n = strut.extended_volume, strut.pneumatic_area, strut.polytropic_exponent
+    volume = v0 - aa * s_gas
+    # integral of Pa0*Aa*(V0/V)^n ds with dV = -Aa ds; the n -> 1 limit is Pa0*V0*ln(V0/V).
+    n_safe = jnp.where(jnp.abs(n - 1) > 1e-9, n, 2.0)
+    polytropic = strut.extended_pressure * v0**n_safe / (n_safe - 1) * (
+        volume ** (1 - n_safe) - v0 ** (1 - n_safe)
+    )
+    isothermal = strut.extended_pressure * v0 * jnp.log(v0 / volume)
+    gas = jnp.where(jnp.abs(n - 1) > 1e-9, polytropic, isothermal)
+    oil = 0.5 * strut.oil_compliance * (f**2 - strut.preload**2)
+    w = strut.stop_transition
+    stops = strut.bottom_stop_stiffness * _ramp_integral(
+        stroke - strut.stroke, w
+    ) + strut.top_stop_stiffness * _ramp_integral(-stroke, w)
+    return gas + oil + stops

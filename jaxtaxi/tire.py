@@ -1,0 +1,205 @@
+"""Radial-spring tire with a flat spot and wheel unbalance (paper sections 2.2, 2.3, 3.2.3).
+
+The tire is N radial springs at spacing d_alpha, fanned symmetrically about the downward
+vertical (the centre spring is always vertical; N = 51 at 2 degrees as in the paper, N = 1
+is the plain single-spring model). Spring j points from the axle at angle alpha_j from the
+downward vertical, positive forward; its free length is the tire radius at the material
+angle it currently points at, R(psi_j), with psi_j = alpha_j + theta_w - phi_flat measured
+from the flat-spot centre. theta_w = X/R_roll is the rolling wheel angle (distance X
+travelled, rolling radius R_roll), so the flat spot comes round once per 2*pi*R_roll metres.
+
+Each spring's deflection is delta_j = R(psi_j) - d_j, with d_j the distance from the axle
+along the ray to the runway surface. Springs in contact (delta_j > 0) push the axle along
+the ray with f_j = max(0, k*delta_j + c*delta_j_dot); out of contact they carry nothing,
+so a lifted tire gives exactly zero force (no tension, no NaN).
+
+Flat spot: a chord cut of depth h, with sharp edges or edges rounded over an angular width
+``flat_spot_rounding`` next to each edge: there the cut eases in quadratically from zero,
+tangent to the round tread (C1), over its outer depth k = R*tan(theta_f)*rounding
+(theta_f the flat's half-angle), and the rest is rescaled so the centre depth stays h.
+Unbalance: a mass-radius product m*e at material angle ``unbalance_phase`` gives a rotating
+force m*e*Omega^2 (plus m*e*Omega_dot while the speed changes) on the axle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
+
+_RAY_ITERATIONS = 2
+
+
+def _sqrt_nonneg(u):
+    """sqrt(max(u, 0)) with a finite (zero) derivative at u = 0 ("double where")."""
+    positive = u > 0
+    return jnp.where(positive, jnp.sqrt(jnp.where(positive, u, 1.0)), 0.0)
+
+
+class Tire(eqx.Module):
+    """One tire.
+
+    **Arguments:**
+
+    - ``radius``: unloaded radius R [m]; ``rolling_radius``: R_roll [m], 0 < R_roll <= R.
+    - ``spring_stiffness``: k of each radial spring [N/m]; ``spring_damping``: c [N s/m].
+    - ``spring_spacing``: d_alpha between springs [rad]; ``n_springs``: N, odd (static).
+    - ``flat_spot_depth``: h [m], 0 <= h < R (0: round tire).
+    - ``flat_spot_rounding``: angular width of the rounded edges [rad] (0: sharp edges).
+    - ``flat_spot_phase``: material angle of the flat-spot centre at X = 0 [rad], measured
+      from the downward vertical, positive forward.
+    - ``unbalance``: m*e [kg m]; ``unbalance_phase``: its material angle at X = 0 [rad].
+    """
+
+    radius: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    rolling_radius: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    spring_stiffness: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    spring_damping: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    spring_spacing: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=math.radians(2.0))
+    n_springs: int = eqx.field(static=True, default=51)
+    flat_spot_depth: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    flat_spot_rounding: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    flat_spot_phase: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    unbalance: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    unbalance_phase: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+
+    def __check_init__(self):
+        check_positive("radius", self.radius)
+        check_positive("spring_stiffness", self.spring_stiffness)
+        check_nonnegative("spring_damping", self.spring_damping)
+        check_positive("spring_spacing", self.spring_spacing)
+        check_nonnegative("flat_spot_rounding", self.flat_spot_rounding)
+        check_nonnegative("unbalance", self.unbalance)
+        check_range("flat_spot_phase", self.flat_spot_phase)
+        check_range("unbalance_phase", self.unbalance_phase)
+        if not isinstance(self.n_springs, int) or self.n_springs < 1 or self.n_springs % 2 == 0:
+            raise ParameterError("n_springs", self.n_springs, "odd integers >= 1 (1, 3, 5, ..., 51, ...)")
+        if not is_concrete(self.radius, self.rolling_radius, self.flat_spot_depth, self.flat_spot_rounding, self.spring_spacing):
+            return
+        r = float(self.radius)
+        check_range("rolling_radius", self.rolling_radius, 0.0, r, low_open=True)
+        check_range("flat_spot_depth", self.flat_spot_depth, 0.0, r, high_open=True)
+        span = (self.n_springs - 1) * float(self.spring_spacing)
+        if span > math.pi + 1e-12:
+            raise ParameterError(
+                "spring_spacing",
+                float(self.spring_spacing),
+                f"(0, {math.pi / max(self.n_springs - 1, 1):.6g}] rad: {self.n_springs} springs "
+                f"would span {math.degrees(span):.1f} deg, more than 180 deg",
+            )
+        h = float(self.flat_spot_depth)
+        blend = float(_edge_blend(self))
+        if h > 0 and blend > h:
+            c = 1 - h / r
+            max_rounding = h * c / (r * math.sqrt(1 - c * c))
+            raise ParameterError(
+                "flat_spot_rounding",
+                float(self.flat_spot_rounding),
+                f"[0, {max_rounding:.6g}] rad for a {h * 1e3:g} mm deep flat spot "
+                "(rounded edges must not reach the flat-spot centre)",
+            )
+
+    def spring_angles(self) -> Float[Array, " n_springs"]:
+        """Ray angles alpha_j from the downward vertical, positive forward [rad]."""
+        j = jnp.arange(self.n_springs) - (self.n_springs - 1) / 2
+        return j * self.spring_spacing
+
+
+def _edge_blend(tire: Tire):
+    """Smooth-max width k [m] that rounds the flat-spot edges over ``flat_spot_rounding``."""
+    c = 1 - tire.flat_spot_depth / tire.radius
+    tan_half_angle = _sqrt_nonneg(1 - c**2) / c
+    return tire.radius * tan_half_angle * tire.flat_spot_rounding
+
+
+def free_radius(tire: Tire, psi):
+    """Unloaded radius [m] at angle ``psi`` [rad] from the flat-spot centre (any shape)."""
+    return _free_radius_from_cos(tire, jnp.cos(psi))
+
+
+def _free_radius_from_cos(tire: Tire, cos_psi):
+    r, h = tire.radius, tire.flat_spot_depth
+    c = 1 - h / r
+    cos_psi = jnp.maximum(cos_psi, c / 2)  # beyond the flat, keeps the chord depth >= -R
+    chord = jnp.maximum(r - (r - h) / cos_psi, 0.0)  # sharp chord-cut depth
+    # Rounded edges: the cut eases in quadratically over its outer depth k (tangent to the
+    # tread at the edge, C1), rescaled so the centre depth stays exactly h.
+    k = jnp.maximum(_edge_blend(tire), 1e-15)
+    eased = jnp.where(chord < k, jnp.minimum(chord, k) ** 2 / (2 * k), chord - k / 2)
+    has_flat = h > 0
+    scale = jnp.where(has_flat, h / jnp.where(has_flat, h - k / 2, 1.0), 1.0)
+    return r - eased * scale
+
+
+def ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at):
+    """Distance [m] from the axle at (x, z) along rays of direction cosines (cos_a, sin_a)
+    to the runway surface.
+
+    Solves z - d*cos(alpha) = h(x + d*sin(alpha)) by fixed-point iteration; the contraction
+    factor is |h'|*tan(alpha), tiny for runway slopes.
+    """
+    d = (z_axle - elevation_at(x_axle)) / cos_a
+    for _ in range(_RAY_ITERATIONS):
+        d = (z_axle - elevation_at(x_axle + d * sin_a)) / cos_a
+    return d
+
+
+def spring_deflections(tire: Tire, x_axle, z_axle, wheel_angle, elevation_at):
+    """Signed radial deflections delta_j = R(psi_j) - d_j [m], shape (n_springs,)."""
+    alpha = tire.spring_angles()
+    return _deflections(tire, jnp.cos(alpha), jnp.sin(alpha), x_axle, z_axle, wheel_angle, elevation_at)
+
+
+def _deflections(tire: Tire, cos_a, sin_a, x_axle, z_axle, wheel_angle, elevation_at):
+    # cos(psi_j) by angle addition: one cos/sin per wheel instead of one per spring
+    beta = wheel_angle - tire.flat_spot_phase
+    cos_psi = cos_a * jnp.cos(beta) - sin_a * jnp.sin(beta)
+    return _free_radius_from_cos(tire, cos_psi) - ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at)
+
+
+def contact_force(tire: Tire, axle, axle_rate, wheel_angle, spin_rate, elevation_at):
+    """Ground force on the axle from the radial springs.
+
+    ``axle`` = (x, z): axle position, X along the runway and height above its datum [m];
+    ``axle_rate`` = (x_dot, z_dot) [m/s]; ``wheel_angle`` [rad]; ``spin_rate`` [rad/s].
+    Returns ``(f_x, f_z, deflections)``: forces [N] (f_z up, f_x forward) and delta_j [m].
+    """
+    x, z = axle
+    alpha = tire.spring_angles()
+    cos_a, sin_a = jnp.cos(alpha), jnp.sin(alpha)
+
+    def deflection(x_, z_, theta_):
+        return _deflections(tire, cos_a, sin_a, x_, z_, theta_, elevation_at)
+
+    delta, delta_rate = jax.jvp(
+        deflection, (x, z, wheel_angle), (axle_rate[0], axle_rate[1], spin_rate)
+    )
+    in_contact = delta > 0
+    f = jnp.where(
+        in_contact,
+        jnp.maximum(tire.spring_stiffness * delta + tire.spring_damping * delta_rate, 0.0),
+        0.0,
+    )
+    return -jnp.sum(f * sin_a), jnp.sum(f * cos_a), delta
+
+
+def unbalance_force(tire: Tire, wheel_angle, spin_rate, spin_acceleration):
+    """Force (f_x, f_z) [N] of the unbalance mass on the axle (rotating, m*e*Omega^2)."""
+    beta = tire.unbalance_phase - wheel_angle  # current angle of the mass from the downward vertical
+    me = tire.unbalance
+    radial = me * spin_rate**2
+    tangential = me * spin_acceleration
+    return (
+        radial * jnp.sin(beta) + tangential * jnp.cos(beta),
+        -radial * jnp.cos(beta) + tangential * jnp.sin(beta),
+    )
+
+
+def spring_energy(tire: Tire, deflections):
+    """Elastic energy of the radial springs [J] for deflections delta_j [m]."""
+    return 0.5 * tire.spring_stiffness * jnp.sum(jnp.maximum(deflections, 0.0) ** 2)

@@ -1,0 +1,24 @@
+"""Strict test configuration: float64 everywhere, no silent rank or dtype promotion."""
+
+import os
+
+import jax
+
+jax.config.update("jax_enable_x64", True)
+jax.config.update("jax_numpy_rank_promotion", "raise")
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def validation_dir():
+    """Folder of real Nastran results (``JAXTAXI_VALIDATION_DIR``, default ``../shared/validation``)."""
+    from pathlib import Path
+
+    default = Path(__file__).resolve().parents[2] / "shared" / "validation"
+    path = Path(os.environ.get("JAXTAXI_VALIDATION_DIR", default))
+    if not path.is_dir():
+        pytest.skip(f"validation data folder {path} not found (set JAXTAXI_VALIDATION_DIR)")
+    return path

@@ -1,0 +1,120 @@
+"""Gas-oil strut: paper eqs. 4-8 against hand formulas, inverse round trip, gradients vs FD."""
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxtaxi import ParameterError
+from jaxtaxi.strut import (
+    gas_stroke,
+    hydraulic_force,
+    pneumatic_force,
+    pneumatic_force_at_stroke,
+    stop_force,
+    stored_energy,
+    stroke_at_pneumatic_force,
+    strut_force,
+)
+
+from helpers import strut
+
+
+def test_eq4_polytropic_law_by_hand():
+    s = strut()
+    for s_gas in (-0.01, 0.0, 0.1, 0.2456, 0.29):
+        by_hand = 2.75e6 * 7.1e-3 * (2.32e-3 / (2.32e-3 - 7.1e-3 * s_gas)) ** 1.1
+        assert float(pneumatic_force(s, s_gas)) == pytest.approx(by_hand, rel=1e-14)
+    # eq. 5 inverts eq. 4
+    f = pneumatic_force(s, 0.2)
+    assert float(gas_stroke(s, f)) == pytest.approx(0.2, rel=1e-13)
+
+
+def test_eq7_inverse_round_trip():
+    s = strut()
+    strokes = jnp.linspace(-0.005, 0.305, 63)
+    forces = jax.vmap(lambda x: pneumatic_force_at_stroke(s, x))(strokes)
+    back = jax.vmap(lambda f: stroke_at_pneumatic_force(s, f))(forces)
+    assert float(jnp.max(jnp.abs(back - strokes))) <= 1e-10
+    # and the oil part is the paper's eq. 6: F*V_oil/(beta*Aa^2)
+    f = forces[40]
+    oil = float(stroke_at_pneumatic_force(s, f) - gas_stroke(s, f))
+    assert oil == pytest.approx(float(f) * 3.0e-3 / (1.5e9 * 7.1e-3**2), rel=1e-12)
+
+
+def test_isothermal_static_stroke_matches_closed_form():
+    # n = 1 and no oil compliance: Boyle's law gives s = V0/Aa*(1 - p0*Aa/F).
+    s = strut(polytropic_exponent=1.0, oil_bulk_modulus=1e30)
+    f = 78_000.0
+    expected = 2.32e-3 / 7.1e-3 * (1 - 2.75e6 * 7.1e-3 / f)
+    assert float(stroke_at_pneumatic_force(s, f)) == pytest.approx(expected, rel=1e-12)
+
+
+def test_hydraulic_force_is_odd_with_equal_orifices_and_scaled_otherwise():
+    v = jnp.linspace(-2.0, 2.0, 41)
+    equal = strut(orifice_area_extension=1.19e-4)
+    f = hydraulic_force(equal, v)
+    np.testing.assert_allclose(f, -f[::-1], rtol=0, atol=1e-9)
+    k = 850.0 * 7.1e-3**3 / (2 * (0.8 * 1.19e-4) ** 2)
+    assert float(hydraulic_force(equal, 0.3)) == pytest.approx(k * 0.09, rel=1e-13)
+    two = strut()
+    ratio = float(-hydraulic_force(two, -0.3) / hydraulic_force(two, 0.3))
+    assert ratio == pytest.approx((1.19e-4 / 4.8e-5) ** 2, rel=1e-12)
+
+
+def test_stops_are_silent_inside_the_stroke_and_push_back_outside():
+    s = strut()
+    inside = jnp.linspace(0.0, 0.30, 31)
+    assert float(jnp.max(jnp.abs(stop_force(s, inside, 0.0)))) == 0.0
+    assert float(stop_force(s, 0.302, 0.0)) > 0  # bottoming resists further compression
+    assert float(stop_force(s, -0.002, 0.0)) < 0  # top-out resists further extension
+    # stored energy is the potential of the elastic force (gas + oil + stops)
+    for x in (-0.003, 0.1, 0.25, 0.3004, 0.303):
+        dE = jax.grad(lambda y: stored_energy(s, y))(x)
+        f = pneumatic_force_at_stroke(s, x) + stop_force(s, x, 0.0)
+        assert float(dE) == pytest.approx(float(f), rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "field", ["extended_pressure", "extended_volume", "polytropic_exponent", "discharge_coefficient", "orifice_area_compression"]
+)
+def test_gradients_match_central_differences(field):
+    base = strut()
+
+    def force(value):
+        s = strut(**{field: value})
+        total, _, _ = strut_force(s, 0.21, 0.35, 0.0)
+        return total
+
+    x0 = float(getattr(base, field))
+    grad = float(jax.grad(force)(x0))
+    h = 1e-5 * x0
+    fd = (float(force(x0 + h)) - float(force(x0 - h))) / (2 * h)
+    assert grad == pytest.approx(fd, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("extended_pressure", 0.0),
+        ("extended_pressure", -1e6),
+        ("extended_volume", 0.0),
+        ("pneumatic_area", -1e-3),
+        ("hydraulic_area", 0.0),
+        ("orifice_area_extension", 0.0),
+        ("oil_volume", -1.0),
+        ("polytropic_exponent", 0.9),
+        ("polytropic_exponent", 1.5),
+        ("discharge_coefficient", 1.2),
+        ("stroke", 0.4),  # V0/Aa = 0.327 m: the gas volume would vanish
+        ("orifice_area_compression", 1.0),  # larger than the hydraulic area
+        ("stroke", math.nan),
+    ],
+)
+def test_bad_strut_input_names_field_value_and_range(field, value):
+    with pytest.raises(ParameterError) as err:
+        strut(**{field: value})
+    assert err.value.field == field
+    assert "valid range" in str(err.value)
