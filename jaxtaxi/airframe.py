@@ -21,6 +21,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive
 
 RIGID_MODE_NAMES = ("heave", "pitch", "roll")
@@ -42,14 +43,14 @@ class Airframe(eqx.Module):
     - ``elastic_names``: descriptive names of the elastic modes (static).
     """
 
-    mass: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    roll_inertia: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    pitch_inertia: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    mass: Float[Array, ""] = float_field()
+    roll_inertia: Float[Array, ""] = float_field()
+    pitch_inertia: Float[Array, ""] = float_field()
     station_names: tuple[str, ...] = eqx.field(static=True)
-    station_xyz: Float[Array, "n_stations 3"] = eqx.field(converter=jnp.asarray)
-    elastic_frequency: Float[Array, " n_elastic"] = eqx.field(converter=jnp.asarray)
-    elastic_damping: Float[Array, " n_elastic"] = eqx.field(converter=jnp.asarray)
-    elastic_shapes: Float[Array, "n_stations 3 n_elastic"] = eqx.field(converter=jnp.asarray)
+    station_xyz: Float[Array, "n_stations 3"] = float_field()
+    elastic_frequency: Float[Array, " n_elastic"] = float_field()
+    elastic_damping: Float[Array, " n_elastic"] = float_field()
+    elastic_shapes: Float[Array, "n_stations 3 n_elastic"] = float_field()
     elastic_names: tuple[str, ...] = eqx.field(static=True, default=())
 
     def __check_init__(self):

@@ -21,7 +21,7 @@ from .maneuver import Maneuver
 from .model import TaxiModel, TaxiState, evaluate
 from .runway import Runway
 from .strut import stroke_at_pneumatic_force
-from .tire import contact_force
+from .tire import spring_deflections, spring_stiffness_force
 
 _NEWTON_ITERATIONS = 12
 _BISECTION_ITERATIONS = 60
@@ -57,9 +57,8 @@ def _tire_height(model: TaxiModel, runway: Runway, maneuver: Maneuver, loads):
 
         def gear_force(z):
             def wheel(tire):
-                angle = x0 / tire.rolling_radius
-                _, fz, _ = contact_force(tire, (x_axle, z), (0.0, 0.0), angle, 0.0, runway.elevation_at)
-                return fz
+                delta = spring_deflections(tire, x_axle, z, x0 / tire.rolling_radius, runway.elevation_at)
+                return spring_stiffness_force(tire, delta)
 
             return jnp.sum(jax.vmap(wheel)(gear.tires))
 

@@ -20,6 +20,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .leaves import float_field
 from .errors import ParameterError, check_positive, check_range
 from .leg import Leg
 from .strut import Strut
@@ -43,9 +44,9 @@ class Gear(eqx.Module):
 
     strut: Strut
     leg: Leg
-    axle_mass: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    axle_mass: Float[Array, ""] = float_field()
     tires: Tire
-    wheel_offsets: Float[Array, " n_wheels"] = eqx.field(converter=jnp.asarray)
+    wheel_offsets: Float[Array, " n_wheels"] = float_field()
 
     def __check_init__(self):
         check_positive("axle_mass", self.axle_mass)

@@ -18,6 +18,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .leaves import float_field
 from .errors import check_nonnegative, check_positive
 
 
@@ -31,9 +32,9 @@ class Leg(eqx.Module):
     - ``damping``: C, structural damping coefficient [N s/m].
     """
 
-    stiffness: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    compressed_length: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    damping: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    stiffness: Float[Array, ""] = float_field()
+    compressed_length: Float[Array, ""] = float_field()
+    damping: Float[Array, ""] = float_field()
 
     def __check_init__(self):
         check_positive("stiffness", self.stiffness)

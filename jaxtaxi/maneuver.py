@@ -10,6 +10,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .leaves import float_field
 from .errors import check_positive, check_range
 
 
@@ -23,10 +24,10 @@ class Maneuver(eqx.Module):
     - ``start_distance``: runway distance X(0) of the CG [m].
     """
 
-    start_speed: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    end_speed: Float[Array, ""] = eqx.field(converter=jnp.asarray)
+    start_speed: Float[Array, ""] = float_field()
+    end_speed: Float[Array, ""] = float_field()
     duration: float = eqx.field(static=True)
-    start_distance: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    start_distance: Float[Array, ""] = float_field(default=0.0)
 
     def __check_init__(self):
         check_positive("start_speed", self.start_speed)

@@ -24,6 +24,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .airframe import Airframe
+from .leaves import float_field
 from .errors import ParameterError, check_positive
 from .gear import Gear, stack
 from .leg import leg_energy, leg_force
@@ -46,7 +47,7 @@ class TaxiModel(eqx.Module):
     gear_names: tuple[str, ...] = eqx.field(static=True)
     attachment_indices: tuple[int, ...] = eqx.field(static=True)
     pilot_index: int = eqx.field(static=True)
-    gravity: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=STANDARD_GRAVITY)
+    gravity: Float[Array, ""] = float_field(default=STANDARD_GRAVITY)
 
     @classmethod
     def build(

@@ -14,15 +14,16 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from .leaves import float_field
 from .errors import ParameterError, check_positive, check_range
 
 
 class Runway(eqx.Module):
     """Elevation samples ``elevation[i]`` [m] at X = start + i*spacing [m]."""
 
-    start: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    spacing: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    elevation: Float[Array, " n_points"] = eqx.field(converter=jnp.asarray)
+    start: Float[Array, ""] = float_field()
+    spacing: Float[Array, ""] = float_field()
+    elevation: Float[Array, " n_points"] = float_field()
 
     def __check_init__(self):
         check_positive("spacing", self.spacing)

@@ -157,8 +157,14 @@ def required_runway(model: TaxiModel, maneuver: Maneuver) -> tuple[float, float]
 TRACE_COUNTS = {"equilibrium": 0, "segment": 0}
 
 
-@eqx.filter_jit
 def _equilibrium_jit(model, runway, maneuver):
+    """Jitted `static_equilibrium`; it depends only on the start distance, so one compilation
+    serves every speed and duration."""
+    return _equilibrium_at(model, runway, Maneuver.constant(1.0, 1.0, maneuver.start_distance))
+
+
+@eqx.filter_jit
+def _equilibrium_at(model, runway, maneuver):
     TRACE_COUNTS["equilibrium"] += 1
     return static_equilibrium(model, runway, maneuver)
 
@@ -298,26 +304,32 @@ def _state_labels(model: TaxiModel) -> dict[str, list[str]]:
 
 
 def _raise_failure(model, runway, maneuver, y_start, ts, solver, n_steps, result):
-    """Re-run the failed segment saving full states and raise a `SimulationError` that names
-    the first output time with a non-finite state and the components that went bad."""
-    states, _, _ = _segment(model, runway, maneuver, y_start, jnp.asarray(ts), None, solver, n_steps)
+    """Re-run the failed segment saving the state at every fixed step and raise a
+    `SimulationError` naming when the state stopped being finite and which components were
+    running away (largest change from the segment start at the last finite step)."""
+    fine = np.linspace(ts[0], ts[-1], n_steps + 1)
+    states, _, _ = _segment(model, runway, maneuver, y_start, jnp.asarray(fine), None, solver, n_steps)
     labels = _state_labels(model)
-    fields = list(labels)
-    values = {f: np.asarray(getattr(states, f)) for f in fields}
-    finite = np.all([np.all(np.isfinite(values[f]), axis=1) for f in fields], axis=0)
-    first_bad = int(np.argmin(finite)) if not np.all(finite) else len(ts) - 1
+    names = [f"{f}[{label}]" for f in labels for label in labels[f]]
+    values = np.concatenate([np.asarray(getattr(states, f)) for f in labels], axis=1)
+    start = np.concatenate([np.asarray(getattr(y_start, f)) for f in labels])
+    finite = np.all(np.isfinite(values), axis=1)
+    if result != diffrax.RESULTS.successful:
+        reached = fine[int(np.argmin(finite)) - 1] if not np.all(finite) else ts[-1]
+        text = str(result)
+        text = text[text.find("<") + 1 : text.rfind(">")] or text
+        raise SimulationError(
+            f"integration failed: the solver stopped ({text}) "
+            f"in the segment {ts[0]:.6g}-{ts[-1]:.6g} s, having reached about t = {reached:.6g} s; "
+            "raise solver.max_steps, loosen rtol/atol, or look for a mode or contact too stiff for the step"
+        )
+    first_bad = int(np.argmin(finite))
     last_good = max(first_bad - 1, 0)
-    bad = [
-        f"{f}[{labels[f][i]}]"
-        for f in fields
-        for i in np.flatnonzero(~np.isfinite(values[f][first_bad]))
-    ]
-    good = ", ".join(
-        f"{f}[{labels[f][i]}]={values[f][last_good][i]:.4g}" for f in ("axle_z", "axle_x") for i in range(len(labels[f]))
-    )
-    reason = "non-finite state" if bad else str(result)
+    change = np.abs(values[last_good] - start)
+    worst = np.argsort(change)[::-1][:3]
+    culprits = ", ".join(f"{names[i]} (changed by {change[i]:.3g})" for i in worst)
     raise SimulationError(
-        f"integration failed ({reason}) between t = {ts[last_good]:.6g} s and t = {ts[first_bad]:.6g} s; "
-        f"bad components: {', '.join(bad[:12]) or 'none (solver stopped: ' + str(result) + ')'}; "
-        f"last finite axle state: {good}"
+        f"integration failed (non-finite state) between t = {fine[last_good]:.6g} s and t = {fine[first_bad]:.6g} s; "
+        f"running away at the last finite step: {culprits}. A mode or contact too stiff for the step "
+        f"{(ts[-1] - ts[0]) / n_steps:.3g} s? (use a smaller solver.max_step or the adaptive solver)"
     )

@@ -24,6 +24,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
 
 _NEWTON_ITERATIONS = 6
@@ -49,27 +50,27 @@ class Strut(eqx.Module):
     - ``axle_arm``: l0, axle distance below the lower bearing at full extension [m] (l = l0 - s).
     """
 
-    stroke: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    pneumatic_area: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    hydraulic_area: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    extended_pressure: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    extended_volume: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    polytropic_exponent: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    oil_volume: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    oil_bulk_modulus: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    oil_density: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    discharge_coefficient: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    orifice_area_compression: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    orifice_area_extension: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    top_stop_stiffness: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=5e7)
-    bottom_stop_stiffness: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=2e8)
-    stop_damping: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=2e5)
-    stop_transition: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=5e-4)
-    seal_friction: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
-    bearing_friction: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
-    friction_velocity: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=2e-3)
-    bearing_spacing: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.2)
-    axle_arm: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.6)
+    stroke: Float[Array, ""] = float_field()
+    pneumatic_area: Float[Array, ""] = float_field()
+    hydraulic_area: Float[Array, ""] = float_field()
+    extended_pressure: Float[Array, ""] = float_field()
+    extended_volume: Float[Array, ""] = float_field()
+    polytropic_exponent: Float[Array, ""] = float_field()
+    oil_volume: Float[Array, ""] = float_field()
+    oil_bulk_modulus: Float[Array, ""] = float_field()
+    oil_density: Float[Array, ""] = float_field()
+    discharge_coefficient: Float[Array, ""] = float_field()
+    orifice_area_compression: Float[Array, ""] = float_field()
+    orifice_area_extension: Float[Array, ""] = float_field()
+    top_stop_stiffness: Float[Array, ""] = float_field(default=5e7)
+    bottom_stop_stiffness: Float[Array, ""] = float_field(default=2e8)
+    stop_damping: Float[Array, ""] = float_field(default=2e5)
+    stop_transition: Float[Array, ""] = float_field(default=5e-4)
+    seal_friction: Float[Array, ""] = float_field(default=0.0)
+    bearing_friction: Float[Array, ""] = float_field(default=0.0)
+    friction_velocity: Float[Array, ""] = float_field(default=2e-3)
+    bearing_spacing: Float[Array, ""] = float_field(default=0.2)
+    axle_arm: Float[Array, ""] = float_field(default=0.6)
 
     def __check_init__(self):
         for name in (

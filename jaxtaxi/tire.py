@@ -30,6 +30,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
 
 _RAY_ITERATIONS = 2
@@ -56,17 +57,17 @@ class Tire(eqx.Module):
     - ``unbalance``: m*e [kg m]; ``unbalance_phase``: its material angle at X = 0 [rad].
     """
 
-    radius: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    rolling_radius: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    spring_stiffness: Float[Array, ""] = eqx.field(converter=jnp.asarray)
-    spring_damping: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
-    spring_spacing: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=math.radians(2.0))
+    radius: Float[Array, ""] = float_field()
+    rolling_radius: Float[Array, ""] = float_field()
+    spring_stiffness: Float[Array, ""] = float_field()
+    spring_damping: Float[Array, ""] = float_field(default=0.0)
+    spring_spacing: Float[Array, ""] = float_field(default=math.radians(2.0))
     n_springs: int = eqx.field(static=True, default=51)
-    flat_spot_depth: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
-    flat_spot_rounding: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
-    flat_spot_phase: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
-    unbalance: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
-    unbalance_phase: Float[Array, ""] = eqx.field(converter=jnp.asarray, default=0.0)
+    flat_spot_depth: Float[Array, ""] = float_field(default=0.0)
+    flat_spot_rounding: Float[Array, ""] = float_field(default=0.0)
+    flat_spot_phase: Float[Array, ""] = float_field(default=0.0)
+    unbalance: Float[Array, ""] = float_field(default=0.0)
+    unbalance_phase: Float[Array, ""] = float_field(default=0.0)
 
     def __check_init__(self):
         check_positive("radius", self.radius)
@@ -188,6 +189,12 @@ def contact_force(tire: Tire, axle, axle_rate, wheel_angle, spin_rate, elevation
     return -jnp.sum(f * sin_a), jnp.sum(f * cos_a), delta
 
 
+def spring_stiffness_force(tire: Tire, deflections):
+    """Vertical force [N] of the radial springs at rest (no damping) for deflections delta_j [m]."""
+    cos_a = jnp.cos(tire.spring_angles())
+    return jnp.sum(tire.spring_stiffness * jnp.maximum(deflections, 0.0) * cos_a)
+
+
 def unbalance_force(tire: Tire, wheel_angle, spin_rate, spin_acceleration):
     """Force (f_x, f_z) [N] of the unbalance mass on the axle (rotating, m*e*Omega^2)."""
     beta = tire.unbalance_phase - wheel_angle  # current angle of the mass from the downward vertical
@@ -201,5 +208,12 @@ def unbalance_force(tire: Tire, wheel_angle, spin_rate, spin_acceleration):
 
 
 def spring_energy(tire: Tire, deflections):
-    """Elastic energy of the radial springs [J] for deflections delta_j [m]."""
-    return 0.5 * tire.spring_stiffness * jnp.sum(jnp.maximum(deflections, 0.0) ** 2)
+    """Potential [J] of the ray forces for deflections delta_j [m], on level ground.
+
+    A ray's length changes by dz/cos(alpha) when the axle moves by dz, while its force acts
+    along the ray, so the vertical force k*delta*cos(alpha) derives from
+    U = sum k*(delta*cos(alpha))^2/2 (not from sum k*delta^2/2). Valid for a round tire on a
+    level runway, where the ray model is conservative.
+    """
+    cos_a = jnp.cos(tire.spring_angles())
+    return 0.5 * tire.spring_stiffness * jnp.sum((jnp.maximum(deflections, 0.0) * cos_a) ** 2)

@@ -1,0 +1,143 @@
+"""Whole-aircraft checks: equilibrium, hand moment balance, energy, flat-spot response."""
+
+import math
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxtaxi as jt
+from jaxtaxi.model import evaluate, mechanical_energy
+from jaxtaxi.simulate import _equilibrium_jit, _segment_jit
+from jaxtaxi.linear import ground_modes
+from jaxtaxi.sweep import sweep_speeds
+
+from helpers import G, example_model, flat_runway, set_leaf, smooth_model
+
+
+def test_smooth_taxi_from_equilibrium_has_no_transient():
+    model = smooth_model()
+    man = jt.Maneuver.constant(18.0, 10.0)
+    r = jt.simulate(model, flat_runway(model, man), man)
+    assert r.pilot_az.shape == (10241,)
+    assert np.max(np.abs(r.pilot_az)) / G < 1e-6
+
+
+def test_static_gear_loads_match_the_hand_moment_balance():
+    model = smooth_model()
+    man = jt.Maneuver.constant(10.0, 1.0)
+    runway = flat_runway(model, man)
+    state, residual = _equilibrium_jit(model, runway, man)
+    _, gears = eqx.filter_jit(evaluate)(0.0, state, model, runway, jt.Maneuver.constant(1e-12, 1.0))
+    tire_loads = np.asarray(gears.tire_force_z).sum(axis=1)
+    # hand balance of the airframe on its struts: sum F = m g, sum F x = 0, sum F y = 0
+    af = model.airframe
+    xyz = np.asarray(af.station_xyz)[list(model.attachment_indices)]
+    a = np.stack([np.ones(3), xyz[:, 0], xyz[:, 1]])
+    strut = np.linalg.solve(a, [float(af.mass) * G, 0.0, 0.0])
+    expected = strut + np.asarray(model.gears.axle_mass) * G
+    np.testing.assert_allclose(tire_loads, expected, rtol=1e-6)
+    assert float(residual) < 1e-9 * G
+    # the nose carries about 9 % of the weight: 0.774 / 8.6
+    assert expected[0] / expected.sum() == pytest.approx(0.774 / 8.6, rel=0.02)
+
+
+def test_equilibrium_with_a_flat_spot_under_the_tire_converges():
+    model = example_model()  # 40 mm flat of main-left wheel 1 is at the bottom at X = 0
+    man = jt.Maneuver.constant(10.0, 1.0)
+    state, residual = _equilibrium_jit(model, flat_runway(model, man), man)
+    assert float(residual) < 1e-9 * G
+    assert np.all(np.isfinite(np.asarray(state.q)))
+
+
+def _undamped(model):
+    model = set_leaf(model, lambda m: m.airframe.elastic_damping, 0.0)
+    for where in (
+        lambda m: m.gears.tires.spring_damping,
+        lambda m: m.gears.leg.damping,
+        lambda m: m.gears.strut.stop_damping,
+    ):
+        model = set_leaf(model, where, 0.0)
+    return set_leaf(model, lambda m: m.gears.strut.oil_density, 1e-30)  # no orifice damping
+
+
+def test_energy_is_conserved_without_damping():
+    model = _undamped(smooth_model())
+    man = jt.Maneuver.constant(15.0, 5.0)
+    runway = flat_runway(model, man)
+    y0, _ = _equilibrium_jit(model, runway, man)
+    plucked = jt.TaxiState(y0.q.at[4].add(0.3).at[1].add(2.0), y0.q_rate, y0.axle_z, y0.axle_z_rate, y0.axle_x, y0.axle_x_rate)
+    rate = 256.0
+    ts = jnp.arange(int(5.0 * rate) + 1) / rate
+    # tight adaptive steps, so what is measured is the model's conservation, not the step error
+    tight = jt.SolverOptions(method="adaptive", rtol=1e-10, atol=1e-12)
+    states, _, result = _segment_jit(model, runway, man, plucked, ts, None, tight, len(ts) - 1)
+    assert result == diffrax.RESULTS.successful
+    energy_at = eqx.filter_jit(lambda t, y: mechanical_energy(t, y, model, runway, man))
+    energy = jax.vmap(energy_at)(ts, states)
+    e_static = energy_at(0.0, y0)
+    excess = float(energy[0] - e_static)  # the energy put in by the pluck
+    drift = float(jnp.max(jnp.abs(energy - energy[0])))
+    print(f"pluck energy {excess:.4g} J, max drift {drift:.3g} J ({drift / excess:.2e} relative)")
+    assert excess > 10.0
+    assert drift <= 1e-6 * excess
+    # the pluck really moved the gears (energy went around the system)
+    assert float(jnp.ptp(states.axle_z, axis=0).min()) > 1e-4
+
+
+def _main_flat_spots(depth=0.005, rounding=math.radians(3)):
+    model = smooth_model()
+    main = jnp.array([0.0, depth, depth])[:, None] * jnp.ones((1, 2))
+    model = set_leaf(model, lambda m: m.gears.tires.flat_spot_depth, main)
+    return set_leaf(model, lambda m: m.gears.tires.flat_spot_rounding, rounding)
+
+
+def test_flat_spot_response_peaks_at_the_rotation_frequency_or_a_harmonic():
+    model = _main_flat_spots()
+    speed = 15.0
+    man = jt.Maneuver.constant(speed, 10.0)
+    r = jt.simulate(model, flat_runway(model, man), man)
+    keep = r.time >= 2.0
+    az = r.pilot_az[keep]
+    spectrum = np.abs(np.fft.rfft((az - az.mean()) * np.hanning(az.size)))
+    freq = np.fft.rfftfreq(az.size, 1 / 1024)
+    f_peak = freq[np.argmax(spectrum * (freq > 0.5))]
+    f_rot = speed / (2 * np.pi * 0.504)
+    k = round(f_peak / f_rot)
+    print(f"peak {f_peak:.3f} Hz = {f_peak / f_rot:.3f} x rotation frequency {f_rot:.3f} Hz")
+    assert k >= 1 and abs(f_peak - k * f_rot) <= 0.15
+
+
+def test_speed_sweep_shows_amplification_where_the_flat_spot_crosses_the_fuselage_mode():
+    """The 5.7 Hz free-free fuselage mode stiffens to about 6.3 Hz on the gears (struts and
+    tires add stiffness at its attachments); the flat-spot resonance sits there."""
+    model = _main_flat_spots()
+    f_rot = np.linspace(4.0, 7.5, 8)
+    speeds = 2 * np.pi * 0.504 * f_rot
+    man = jt.Maneuver.constant(speeds.max(), 5.0)
+    runway = flat_runway(model, man)
+    modes = ground_modes(model, runway, man)
+    fuselage = modes.dominant.index("fuselage 1st vertical bending")
+    f_ground = modes.frequency_hz[fuselage]
+    sweep = sweep_speeds(model, runway, speeds, 5.0)
+    keep = sweep.time >= 1.5
+    rms = np.sqrt(np.mean(sweep.pilot_az[:, keep] ** 2, axis=1)) / G
+    print(f"fuselage mode on the gears {f_ground:.3f} Hz; f_rot [Hz] {f_rot.round(2).tolist()}; rms pilot a_z [g] {rms.round(4).tolist()}")
+    assert 5.7 < f_ground < 7.15  # stiffened by the gears, still in the paper's 6.3 Hz band
+    best = int(np.argmax(rms))
+    assert abs(f_rot[best] - f_ground) <= 0.5
+    assert rms[best] > 2.0 * max(rms[0], rms[-1])
+
+
+def test_ground_modes_of_the_example_aircraft():
+    model = smooth_model()
+    man = jt.Maneuver.constant(10.0, 1.0)
+    modes = ground_modes(model, flat_runway(model, man), man)
+    f = dict(zip(modes.dominant, modes.frequency_hz))
+    # rigid modes on the gears, of the order the notes' 2-DOF estimate gives (0.8 / 1.5 / 1.3 Hz)
+    assert 0.6 < f["roll"] < 1.0 and 0.9 < f["pitch"] < 1.8 and 1.0 < f["heave"] < 1.8
+    # elastic modes far from the gears keep their free-free frequency
+    assert f["fuselage 1st lateral bending"] == pytest.approx(7.5, rel=1e-9)  # no vertical motion at the gears
