@@ -144,6 +144,7 @@ def cmd_simulate(args) -> int:
 
 def cmd_demo(args) -> int:
     _enable_x64()
+    from .comfort.command import comfort_for_demo
     from .config import example_case_path, load_case
     from .maneuver import Maneuver
     from .plots import save_figure, spectrogram, time_history
@@ -160,7 +161,19 @@ def cmd_demo(args) -> int:
     save_figure(spectrogram(response.time, response.pilot_az, response.speed), out_dir / "demo_spectrogram.png")
     summary["results_file"] = str(path)
     summary["figures"] = [str(out_dir / "demo_time_history.png"), str(out_dir / "demo_spectrogram.png")]
-    _print_summary(summary, args.json)
+    try:
+        comfort = comfort_for_demo(response.time, response.pilot_az, out_dir)
+    except ValueError as err:  # e.g. a record too short for the 1 Hz band
+        _note(f"jaxtaxi demo: comfort check skipped: {err}")
+        comfort = None
+    if args.json:
+        print(json.dumps({**summary, "comfort": comfort}))
+        return 0
+    _print_summary(summary, False)
+    if comfort is not None:
+        print(comfort["table"])
+        summary["figures"] += comfort["figures"]
+        print("comfort figures: " + ", ".join(comfort["figures"]))
     return 0
 
 
@@ -188,9 +201,13 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="jaxtaxi-demo", help="output folder")
     demo.add_argument("--start-speed", type=float, default=12.0, help="ramp start speed [m/s]")
     demo.add_argument("--end-speed", type=float, default=24.0, help="ramp end speed [m/s]")
-    demo.add_argument("--duration", type=float, default=30.0, help="ramp duration [s]")
+    demo.add_argument("--duration", type=float, default=40.0, help="ramp duration [s] (>= 31.2 s for the comfort check)")
     demo.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     demo.set_defaults(func=cmd_demo)
+
+    from .comfort.command import register as register_comfort
+
+    register_comfort(sub)
     return parser
 
 

@@ -38,7 +38,7 @@ def time_history(time, pilot_az, speed=None, title: str = "Pilot vertical accele
 
 
 def spectrogram(time, pilot_az, speed=None, max_frequency: float = 40.0, window_seconds: float = 2.0):
-    """Spectrogram of pilot a_z [g^2/Hz, dB] up to ``max_frequency`` [Hz]."""
+    """Spectrogram of pilot a_z [dB re 1 g^2/Hz] up to ``max_frequency`` [Hz], 2 s Hann windows."""
     from scipy.signal import spectrogram as _spec
 
     fs = 1.0 / (time[1] - time[0])
@@ -47,7 +47,8 @@ def spectrogram(time, pilot_az, speed=None, max_frequency: float = 40.0, window_
     keep = f <= max_frequency
     fig = _figure(figsize=(9, 4), layout="constrained")
     ax = fig.add_subplot()
-    mesh = ax.pcolormesh(t + time[0], f[keep], 10 * np.log10(sxx[keep] + 1e-20), shading="auto", cmap="viridis")
+    floor = sxx[keep].max() * 1e-8 if sxx[keep].max() > 0 else 1.0
+    mesh = ax.pcolormesh(t + time[0], f[keep], 10 * np.log10(np.maximum(sxx[keep], floor)), shading="auto", cmap="viridis")
     fig.colorbar(mesh, ax=ax, label="PSD [dB re 1 g$^2$/Hz]")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("frequency [Hz]")

@@ -1,0 +1,45 @@
+"""The jaxtaxi command: simulate and demo write what they say, --json prints one object."""
+
+import json
+
+import numpy as np
+import pytest
+
+from jaxtaxi.cli import main
+from jaxtaxi.config import example_case_path
+from jaxtaxi.results import read_results
+
+
+def test_simulate_json_summary_and_results_file(tmp_path, capsys):
+    out = tmp_path / "run.npz"
+    code = main(["simulate", str(example_case_path()), "--ramp", "15", "17", "--duration", "1",
+                 "--output-rate", "256", "--channels", "strut_stroke", "tire_force_z", "--json", "--out", str(out)])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    arrays, meta = read_results(out)
+    assert summary["results_file"] == str(out)
+    assert arrays["time"].shape == (257,) and arrays["tire_force_z"].shape == (257, 3, 2)
+    np.testing.assert_allclose(arrays["speed"][[0, -1]], [15.0, 17.0])
+    assert summary["peak_pilot_az_g"] == pytest.approx(np.abs(arrays["pilot_az"]).max() / 9.80665)
+    assert meta["gear_names"] == ["nose", "main_left", "main_right"]
+    assert meta["maneuver"]["end_speed_m_s"] == 17.0
+    assert not list(tmp_path.glob(".*tmp"))  # no temporary file left behind
+
+
+def test_demo_writes_its_figures(tmp_path, capsys):
+    code = main(["demo", "--out", str(tmp_path), "--duration", "1", "--json"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    for name in ("demo_results.npz", "demo_time_history.png", "demo_spectrogram.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+    assert summary["comfort"] is None  # 1 s is too short for the 1 Hz band: skipped with a note
+
+
+def test_bad_input_exits_with_a_message(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(example_case_path().read_text().replace("axle_mass = 40.0", "axle_mass = -40.0"))
+    (tmp_path / "gbj18_modes.toml").write_text((example_case_path().parent / "gbj18_modes.toml").read_text())
+    code = main(["simulate", str(bad), "--speed", "10", "--duration", "1"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "gears.nose.axle_mass = -40.0" in err and "valid range" in err

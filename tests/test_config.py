@@ -1,0 +1,76 @@
+"""Case files: the example loads as documented; bad files give errors naming the place."""
+
+import numpy as np
+import pytest
+
+import jaxtaxi as jt
+from jaxtaxi.config import ConfigError, example_case_path, load_case
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    (tmp_path / "gbj18_modes.toml").write_text((example_case_path().parent / "gbj18_modes.toml").read_text())
+    return path
+
+
+def test_example_case_loads_with_its_documented_values():
+    case = load_case(example_case_path())
+    m = case.model
+    assert m.gear_names == ("nose", "main_left", "main_right")
+    np.testing.assert_allclose(m.gears.tires.radius, [[0.3, 0.3], [0.515, 0.515], [0.515, 0.515]])
+    np.testing.assert_allclose(m.gears.tires.flat_spot_depth[:, 0], [0.015, 0.04, 0.04])
+    assert m.gears.tires.n_springs == 51
+    f = dict(zip(m.airframe.elastic_names, np.asarray(m.airframe.elastic_frequency)))
+    assert f["fuselage 1st vertical bending"] == 5.7
+    pilot = m.airframe.station_index("pilot")
+    k = m.airframe.elastic_names.index("fuselage 1st vertical bending")
+    assert float(m.airframe.elastic_shapes[pilot, 2, k]) == pytest.approx(1.1 / np.sqrt(1500.0))
+    assert case.runway is None
+
+
+@pytest.mark.parametrize(
+    "old, new, where",
+    [
+        ("pitch_inertia = 1.88e5", "pitch_inertia = 1.88e5\nwingspan = 20.0", "aircraft.wingspan"),
+        ("mass = 17180.0 ", "# no mass ", "aircraft.mass"),
+        ("polytropic_exponent = 1.1\noil_volume = 1.0e-3", "polytropic_exponent = 1.6\noil_volume = 1.0e-3", "gears.nose.strut.polytropic_exponent"),
+        ("radius = 0.300", "radius = -0.3", "gears.nose.tire.radius"),
+        ("n_springs = 51", "n_springs = 50", "gears.nose.tire.n_springs"),
+        ("flat_spot_depth = 0.015", "flat_spot_depth = 0.35", "gears.nose.tire.flat_spot_depth"),
+        ("extended_volume = 6.8e-4", "extended_volume = 0.0", "gears.nose.strut.extended_volume"),
+        ('attachment = "nose_gear"', 'attachment = "nose_gearr"', "station"),
+        ('type = "flat"', 'type = "bumpy"', "runway.type"),
+        ("flat_spot_phase = [0.7, 3.0]", "flat_spot_phase = [0.7, 3.0, 1.0]", "gears.nose.tire.flat_spot_phase"),
+    ],
+)
+def test_bad_case_files_name_the_field(tmp_path, old, new, where):
+    text = example_case_path().read_text()
+    assert old in text
+    with pytest.raises(jt.ParameterError) as err:
+        load_case(_write(tmp_path, text.replace(old, new, 1)))
+    assert err.value.field.startswith(where) or where in str(err.value)
+    assert "valid range" in str(err.value)
+
+
+def test_unknown_key_lists_the_valid_ones(tmp_path):
+    text = example_case_path().read_text().replace("stroke = 0.25", "stroke = 0.25\nstrokes = 0.3", 1)
+    with pytest.raises(ConfigError) as err:
+        load_case(_write(tmp_path, text))
+    assert err.value.field == "gears.nose.strut.strokes" and "extended_pressure" in str(err.value)
+
+
+def test_malformed_and_missing_files(tmp_path):
+    with pytest.raises(ConfigError, match="existing TOML file"):
+        load_case(tmp_path / "nope.toml")
+    with pytest.raises(ConfigError, match="valid TOML"):
+        load_case(_write(tmp_path, "[aircraft\nmass = 1"))
+
+
+def test_profile_runway_from_csv(tmp_path):
+    x = np.arange(0.0, 100.0, 0.5)
+    np.savetxt(tmp_path / "profile.csv", np.stack([x - 20, 0.01 * np.sin(x)], axis=1), delimiter=",", header="distance_m,elevation_m")
+    text = example_case_path().read_text().replace('type = "flat"', 'type = "profile"\nfile = "profile.csv"')
+    runway = load_case(_write(tmp_path, text)).runway
+    assert float(runway.start) == -20.0 and float(runway.spacing) == 0.5
+    assert float(runway.elevation_at(-20.0 + 3 * 0.5)) == pytest.approx(0.01 * np.sin(1.5), abs=1e-15)
