@@ -1,0 +1,125 @@
+"""ANSI S3.18-1979 / ISO 2631-1978 a_z boundaries and the exposure-time comparison.
+
+Boundaries (rms acceleration per one-third-octave band, m/s²): fatigue-decreased proficiency (FDP,
+Table 1, exposure 1 min … 24 h), exposure limit EL = 2 × FDP and reduced comfort RC = FDP / 3.15.
+Between tabulated times the boundary is interpolated linearly in log(level)–log(time). Outside the
+table the end segments are extended the same way; this keeps margins finite and continuous, and the
+report flags any level above the 1-minute value ("beyond table"), where the verdict rests on that
+extension. Below the 24-hour value the extension cannot change a verdict for records up to 24 h.
+
+Amplitude vs rms convention: a rainflow cycle of amplitude A (half its range) in a band is treated
+as a stretch of sinusoid, whose rms is A/√2, and it is this rms-equivalent level that is compared
+with the rms limits. A steady sine therefore gets exactly the classic rms verdict. Each cycle
+lasts 1/f_m (exact band centre) seconds: exposure = cycles / f_m.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+#: Boundary name -> (factor on the FDP table, long name).
+BOUNDARIES = {
+    "FDP": (1.0, "fatigue-decreased proficiency"),
+    "EL": (2.0, "exposure limit"),
+    "RC": (1.0 / 3.15, "reduced comfort"),
+}
+TABLE_PATH = Path(__file__).resolve().parent / "tables" / "iso2631_1978_az_fdp.csv"
+_UNIT_SECONDS = {"h": 3600.0, "min": 60.0}
+
+
+@dataclass(frozen=True)
+class BoundaryTable:
+    """FDP a_z table. ``time``: (9,) exposure times, s, ascending; ``fdp``: (20, 9) rms m/s²."""
+
+    nominal: np.ndarray
+    time: np.ndarray
+    fdp: np.ndarray
+
+    def level(self, band: int, boundary: str) -> np.ndarray:
+        """(9,) boundary levels of ``band`` at :attr:`time`, m/s² rms."""
+        return self.fdp[band] * boundary_factor(boundary)
+
+
+def boundary_factor(boundary: str) -> float:
+    """Factor of ``boundary`` ("FDP", "EL" or "RC") on the FDP table."""
+    if boundary not in BOUNDARIES:
+        raise ValueError(f"boundary={boundary!r} is not known; valid choices: {list(BOUNDARIES)}")
+    return BOUNDARIES[boundary][0]
+
+
+def _seconds(label: str) -> float:
+    """Exposure-time column label such as ``"2.5h"`` or ``"25min"`` in seconds."""
+    for unit, seconds in _UNIT_SECONDS.items():
+        if label.endswith(unit):
+            return float(label[: -len(unit)]) * seconds
+    raise ValueError(f"table column {label!r} is not an exposure time in h or min")
+
+
+@lru_cache(maxsize=1)
+def load_az_table(path: Path = TABLE_PATH) -> BoundaryTable:
+    """Read the FDP a_z table (CSV, ``#`` comments) and sort its columns by ascending time."""
+    with open(path, encoding="utf-8") as fh:
+        rows = [line.strip() for line in fh if line.strip() and not line.startswith("#")]
+    header = rows[0].split(",")
+    values = np.array([[float(v) for v in row.split(",")] for row in rows[1:]])
+    time = np.array([_seconds(label) for label in header[1:]])
+    order = np.argsort(time)
+    table = BoundaryTable(nominal=values[:, 0], time=time[order], fdp=values[:, 1:][:, order])
+    if np.any(np.diff(table.fdp, axis=1) >= 0.0):
+        raise ValueError(f"{path}: every row must fall strictly with exposure time")
+    return table
+
+
+def _loglog(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """Piecewise-linear interpolation of log fp over log xp at x (> 0), end segments extended."""
+    lx, lxp, lfp = np.log(x), np.log(xp), np.log(fp)
+    i = np.clip(np.searchsorted(lxp, lx), 1, lxp.size - 1)
+    slope = (lfp[i] - lfp[i - 1]) / (lxp[i] - lxp[i - 1])
+    return np.exp(lfp[i - 1] + slope * (lx - lxp[i - 1]))
+
+
+def limit_level(table: BoundaryTable, band: int, exposure, boundary: str = "FDP") -> np.ndarray:
+    """Boundary level, m/s² rms, of ``band`` for exposure time(s) ``exposure`` (s, > 0)."""
+    return _loglog(np.asarray(exposure, dtype=float), table.time, table.level(band, boundary))
+
+
+def allowed_time(table: BoundaryTable, band: int, level, boundary: str = "FDP") -> np.ndarray:
+    """Allowed exposure time, s, of ``band`` at rms level(s) ``level`` (m/s², > 0)."""
+    levels = table.level(band, boundary)[::-1]
+    return _loglog(np.asarray(level, dtype=float), levels, table.time[::-1])
+
+
+def exposure_curve(amplitude: np.ndarray, count: np.ndarray, centre: float, scale: float = 1.0):
+    """Cumulative exposure time at or above each distinct rms-equivalent level.
+
+    Args:
+        amplitude: (m,) rainflow cycle amplitudes (range / 2), m/s².
+        count: (m,) cycle counts (1 or 0.5).
+        centre: exact band centre frequency f_m, Hz; one cycle lasts 1/f_m s.
+        scale: factor on every exposure (record duration / analysed duration).
+
+    Returns:
+        ``(levels, exposure)``: levels (k,) rms-equivalent A/√2, m/s², descending; exposure (k,)
+        seconds spent at or above each level.
+    """
+    levels, inverse = np.unique(amplitude / np.sqrt(2.0), return_inverse=True)
+    time_at = np.bincount(inverse, weights=count * scale / centre, minlength=levels.size)
+    return levels[::-1], np.cumsum(time_at[::-1])
+
+
+def exposure_margin(
+    table: BoundaryTable, band: int, levels: np.ndarray, exposure: np.ndarray, boundary: str
+) -> tuple[float, float]:
+    """Worst ratio max_a E(a) / T_allow(a) over the positive levels, and the level where it occurs.
+
+    The band passes the boundary when the ratio is at most 1. Returns ``(0.0, 0.0)`` when no cycle
+    has a positive amplitude.
+    """
+    positive = levels > 0.0
+    if not positive.any():
+        return 0.0, 0.0
+    ratio = exposure[positive] / allowed_time(table, band, levels[positive], boundary)
+    worst = int(np.argmax(ratio))
+    return float(ratio[worst]), float(levels[positive][worst])

@@ -1,0 +1,62 @@
+"""Paper-style comfort figures (matplotlib, no pyplot state, Agg-safe). Each returns a Figure."""
+
+import numpy as np
+import scipy.signal
+from matplotlib.figure import Figure
+
+from jaxtaxi.comfort.ansi import BOUNDARIES, load_az_table
+from jaxtaxi.comfort.report import ComfortReport
+
+_COLOURS = {"EL": "tab:red", "FDP": "tab:orange", "RC": "tab:green"}
+
+
+def plot_ansi_chart(report: ComfortReport) -> Figure:
+    """ANSI chart: per band, cumulative exposure time vs rms-equivalent level against the boundaries.
+
+    One panel per band (4 × 5): the step curve is E_b(a), seconds at or above level a; the lines are
+    the EL, FDP and RC boundaries over 1 min … 24 h. A curve right of a boundary exceeds it.
+    """
+    table = load_az_table()
+    fig = Figure(figsize=(14, 9))
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.06, top=0.92, wspace=0.25, hspace=0.3)
+    axes = fig.subplots(4, 5, sharex=True)
+    for i, (ax, band) in enumerate(zip(axes.flat, report.bands)):
+        for key in ("EL", "FDP", "RC"):
+            ax.loglog(table.time, table.level(i, key), color=_COLOURS[key], lw=1.2, label=key)
+        positive = band.levels > 0.0
+        ax.step(band.exposure[positive], band.levels[positive], where="post", color="k", lw=1.0,
+                label="record")
+        ax.set_ylim(bottom=table.level(i, "RC").min() / 100.0)  # hide the tail of tiny cycles
+        failed = [k for k in BOUNDARIES if not band.passes(k)]
+        ax.set_title(f"{band.nominal:g} Hz" + (f"  > {', '.join(failed)}" if failed else ""),
+                     fontsize=9, color="tab:red" if failed else "k")
+        ax.minorticks_off()  # 20 log-log panels: minor ticks would dominate the drawing time
+        ax.grid(True, lw=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("exposure time [s]")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("level [m/s² rms]")
+    axes.flat[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"ANSI S3.18-1979 a_z check, record {report.duration:.0f} s (level = amplitude/√2)")
+    return fig
+
+
+def plot_margins(report: ComfortReport) -> Figure:
+    """Bar chart of the worst exposure margin per band and boundary (log scale, floored at 1e-6; > 1 exceeds)."""
+    fig = Figure(figsize=(10, 3.5), layout="constrained")
+    ax = fig.subplots()
+    x = np.arange(len(report.bands))
+    width = 0.8 / len(BOUNDARIES)
+    floor = 1e-6
+    for j, key in enumerate(BOUNDARIES):
+        margins = np.array([max(b.margin[key], floor) for b in report.bands])
+        ax.bar(x + (j - 1) * width, margins, width, color=_COLOURS[key], label=key)
+    ax.axhline(1.0, color="k", lw=1.0)
+    ax.set_yscale("log")
+    ax.set_ylim(bottom=floor)
+    ax.set_xticks(x, [f"{b.nominal:g}" for b in report.bands], fontsize=8)
+    ax.set_xlabel("one-third-octave band [Hz]")
+    ax.set_ylabel("max E(a) / T_allow(a)")
+    ax.legend(fontsize=8, ncols=3)
+    ax.grid(True, axis="y", which="major", lw=0.3)
+    return fig

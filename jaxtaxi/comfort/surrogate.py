@@ -1,0 +1,72 @@
+"""Differentiable comfort surrogate (JAX): smooth per-band rms and a smooth-max comfort cost.
+
+Band energies come from one real FFT of the whole record, weighted per band by |H_b(f)|², the
+power response of the exact check's Butterworth band-pass (:mod:`jaxtaxi.comfort.bands`). By
+Parseval this is the mean square of the band signal for a circularly extended record, i.e. the
+exact check's band rms without its start-up transient or cycle counting. The cost is a smooth
+maximum over bands of rms_b / limit_b(duration), where limit_b is the chosen ANSI boundary at the
+record duration. Gradients flow through this; verdicts come from :func:`jaxtaxi.comfort.check_comfort`.
+"""
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from jaxtaxi.comfort.ansi import limit_level, load_az_table
+from jaxtaxi.comfort.bands import design_filter_bank, power_response
+from jaxtaxi.comfort.record import check_sample_rate
+
+
+class SurrogateBank(NamedTuple):
+    """Precomputed constants for one record length and sample rate (a pytree of arrays).
+
+    Attributes:
+        weights: (20, n // 2 + 1) |H_b(f_k)|² times the one-sided Parseval factor c_k / n².
+        limits: (20,) boundary level of each band at the record duration n / fs, m/s² rms.
+    """
+
+    weights: jax.Array
+    limits: jax.Array
+
+
+def make_surrogate(n_samples: int, fs: float, boundary: str = "FDP") -> SurrogateBank:
+    """Build the surrogate for records of ``n_samples`` samples at ``fs`` Hz against ``boundary``."""
+    check_sample_rate(fs)
+    if n_samples < 2:
+        raise ValueError(f"n_samples={n_samples} is out of range; need at least 2 samples")
+    freqs = np.fft.rfftfreq(n_samples, 1.0 / fs)
+    parseval = np.full(freqs.size, 2.0)
+    parseval[0] = 1.0
+    if n_samples % 2 == 0:
+        parseval[-1] = 1.0
+    weights = power_response(design_filter_bank(fs), freqs) * parseval / n_samples**2
+    table = load_az_table()
+    duration = n_samples / fs
+    limits = np.array(
+        [float(limit_level(table, b, duration, boundary)) for b in range(weights.shape[0])]
+    )
+    return SurrogateBank(weights=jnp.asarray(weights), limits=jnp.asarray(limits))
+
+
+def band_rms(bank: SurrogateBank, accel: jax.Array) -> jax.Array:
+    """Per-band rms, shape (20,), m/s², of ``accel`` (n,) m/s². Gradient undefined at zero energy."""
+    power = jnp.abs(jnp.fft.rfft(accel)) ** 2
+    return jnp.sqrt(bank.weights @ power)
+
+
+def smooth_max(values: jax.Array, temperature) -> jax.Array:
+    """Log-sum-exp maximum τ·log Σ exp(v/τ): ≥ max(v), ≤ max(v) + τ·log(len(v)), → max as τ → 0."""
+    return temperature * jax.nn.logsumexp(values / temperature)
+
+
+def comfort_cost(bank: SurrogateBank, accel: jax.Array, temperature) -> jax.Array:
+    """Smooth max over bands of rms_b / limit_b(duration), dimensionless (≈ 1 on the boundary).
+
+    Args:
+        bank: from :func:`make_surrogate`, matching ``accel``'s length and sample rate.
+        accel: (n,) pilot vertical acceleration, gravity removed, m/s².
+        temperature: smooth-max temperature τ > 0 (same units as the ratios); 0.01–0.1 is typical.
+    """
+    return smooth_max(band_rms(bank, accel) / bank.limits, temperature)

@@ -1,0 +1,111 @@
+"""ANSI S3.18-1979 boundaries and the exposure-time check on sines and broadband noise."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jaxtaxi.comfort.ansi import TABLE_PATH, allowed_time, limit_level, load_az_table
+from jaxtaxi.comfort.bands import third_octave_bands
+from jaxtaxi.comfort.check import check_comfort
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "standards"
+TIMES = np.array([60, 960, 1500, 3600, 9000, 14400, 28800, 57600, 86400], dtype=float)
+
+
+def _sine(rms, freq, duration, fs):
+    t = np.arange(int(round(duration * fs))) / fs
+    return t, rms * np.sqrt(2.0) * np.sin(2 * np.pi * freq * t + 0.3)
+
+
+def _csv_row(band):
+    """FDP row of the data/standards CSV, sorted to ascending exposure time (independent parse)."""
+    lines = [ln for ln in (DATA / "iso2631_1978_az_fdp.csv").read_text().splitlines() if not ln.startswith("#")]
+    rows = np.loadtxt(lines[1:], delimiter=",")
+    return rows[band, 1:][::-1]
+
+
+def test_table_is_the_data_standards_table_with_the_standard_shape():
+    assert TABLE_PATH.read_bytes() == (DATA / "iso2631_1978_az_fdp.csv").read_bytes()
+    table = load_az_table()
+    np.testing.assert_array_equal(table.time, TIMES)
+    np.testing.assert_array_equal(table.nominal, third_octave_bands().nominal)
+    anchors = np.array([2.8, 2.12, 1.8, 1.18, 0.71, 0.53, 0.315, 0.212, 0.14])
+    for band in (6, 7, 8, 9):  # 4-8 Hz
+        np.testing.assert_array_equal(table.fdp[band], anchors)
+    f = table.nominal[:, None]
+    shape = np.where(f < 4, np.sqrt(4 / f), np.where(f <= 8, 1.0, f / 8))
+    np.testing.assert_allclose(20 * np.log10(table.fdp / (shape * anchors)), 0.0, atol=0.3)
+    np.testing.assert_allclose(table.level(8, "EL"), 2 * anchors)
+    np.testing.assert_allclose(table.level(8, "RC"), anchors / 3.15)
+
+
+def test_log_log_interpolation_hits_the_nodes_and_inverts():
+    table = load_az_table()
+    for band in (0, 8, 19):
+        np.testing.assert_allclose(allowed_time(table, band, table.fdp[band]), TIMES, rtol=1e-12)
+        mid = np.sqrt(TIMES[3] * TIMES[4])
+        np.testing.assert_allclose(
+            limit_level(table, band, mid), np.sqrt(table.fdp[band, 3] * table.fdp[band, 4]), rtol=1e-12
+        )
+        levels = np.geomspace(table.fdp[band, -1] * 1.01, table.fdp[band, 0] * 0.99, 7)
+        np.testing.assert_allclose(limit_level(table, band, allowed_time(table, band, levels)), levels, rtol=1e-12)
+
+
+@pytest.mark.parametrize("band", [0, 5, 8, 13, 19])
+def test_sine_on_the_one_minute_fdp_boundary(band):
+    """rms = 1-min FDP value, 60 s at 1024 Hz: margin 1 within 2 %; half amplitude: 60 s / T_allow
+    from log-log interpolation of the CSV row, written independently here."""
+    fs, centre = 1024.0, third_octave_bands().centre[band]
+    row = _csv_row(band)
+    t, x = _sine(row[0], centre, 60.0, fs)
+    on = check_comfort(t, x).bands[band]
+    assert on.margin["FDP"] == pytest.approx(1.0, rel=0.02)
+    assert on.rms == pytest.approx(row[0], rel=1e-3)
+    t_allow = np.exp(np.interp(np.log(row[0] / 2), np.log(row[::-1]), np.log(TIMES[::-1])))
+    half = check_comfort(t, x / 2).bands[band]
+    assert half.margin["FDP"] == pytest.approx(60.0 / t_allow, rel=0.02)
+    assert half.margin["EL"] == pytest.approx(
+        60.0 / np.exp(np.interp(np.log(row[0] / 4), np.log(row[::-1]), np.log(TIMES[::-1]))), rel=0.02
+    )
+
+
+def test_steady_sine_at_the_8_hour_value_gives_the_classic_rms_ratio():
+    fs = 256.0
+    t, x = _sine(0.315, third_octave_bands().centre[8], 600.0, fs)
+    band = check_comfort(t, x).bands[8]
+    assert band.margin["FDP"] == pytest.approx(600.0 / 28800.0, rel=0.02)
+    assert band.rms_ratio["FDP"] == pytest.approx(0.315 / float(limit_level(load_az_table(), 8, 600.0)), rel=1e-3)
+    assert band.passes("FDP") and not band.beyond_table["FDP"]
+
+
+@pytest.fixture(scope="module")
+def noise_report():
+    fs = 256.0
+    t = np.arange(int(600 * fs)) / fs
+    return check_comfort(t, 0.3 * np.random.default_rng(11).standard_normal(t.size))
+
+
+def test_broadband_noise_summed_exposure_is_close_to_the_record_length(noise_report):
+    ratio = np.array([b.total_exposure for b in noise_report.bands]) / noise_report.duration
+    print("summed exposure / record length per band:", np.round(ratio, 3))
+    np.testing.assert_allclose(ratio, 1.0, atol=0.10)
+
+
+def test_cycle_energy_equivalent_rms_matches_band_rms_for_noise(noise_report):
+    """The amplitude/sqrt(2) convention: sqrt(sum t_i a_i^2 / sum t_i) reproduces the band rms."""
+    for band in noise_report.bands:
+        time_at = np.diff(np.concatenate(([0.0], band.exposure)))
+        equivalent = np.sqrt(np.sum(time_at * band.levels**2) / np.sum(time_at))
+        assert equivalent == pytest.approx(band.rms, rel=0.06), band.nominal
+
+
+def test_tone_in_the_6_3_hz_band_is_the_only_band_exceeding_fdp():
+    fs = 256.0
+    t, tone = _sine(2.4, third_octave_bands().centre[8], 600.0, fs)
+    x = tone + 0.05 * np.random.default_rng(5).standard_normal(t.size)
+    report = check_comfort(t, x)
+    assert report.exceeding("FDP") == [6.3]
+    assert report.worst("FDP").nominal == 6.3
+    assert report.exceeding("EL") == []
+    assert 6.3 in report.exceeding("RC")

@@ -1,0 +1,112 @@
+"""``jaxtaxi comfort`` subcommand (through ``register``/``run``), the demo hook and the figures."""
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from jaxtaxi.comfort.check import check_comfort
+from jaxtaxi.comfort.command import comfort_for_demo, load_input, register, run
+from jaxtaxi.comfort.plots import plot_ansi_chart, plot_margins
+from jaxtaxi.plots import spectrogram, time_history
+from jaxtaxi.comfort.record import STANDARD_GRAVITY, make_record
+
+FS = 256.0
+
+
+@pytest.fixture(scope="module")
+def signal():
+    t = np.arange(int(40 * FS)) / FS
+    az = 4.5 * np.sin(2 * np.pi * 10**0.8 * t) + 0.1 * np.random.default_rng(2).standard_normal(t.size)
+    return t, az
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="jaxtaxi")
+    register(parser.add_subparsers(dest="command"))
+    return parser
+
+
+def _run(argv):
+    args = _parser().parse_args(argv)
+    return args.func(args)
+
+
+def _pngs(folder):
+    return sorted(p.name for p in folder.iterdir() if p.suffix == ".png")
+
+
+def test_results_file_prints_table_and_writes_figures_atomically(tmp_path, signal, capsys):
+    t, az = signal
+    path = tmp_path / "run1.npz"
+    np.savez(path, time=t, pilot_az=az, meta_json=json.dumps({"case": "flat spot"}), speed=np.ones_like(t))
+    out = tmp_path / "figs"
+    assert _run(["comfort", str(path), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "FDP (fatigue-decreased proficiency): exceeded in 6.3 Hz" in text
+    assert _pngs(out) == [f"run1_comfort_{n}.png" for n in ("ansi", "margins", "spectrogram", "time")]
+    assert sorted(p.name for p in out.iterdir()) == _pngs(out)  # no temporary files left
+
+
+def test_json_output_is_one_object_and_nothing_else(tmp_path, signal, capsys):
+    t, az = signal
+    path = tmp_path / "run2.npz"
+    np.savez(path, time=t, pilot_az=az, meta_json=json.dumps({"case": "x"}))
+    assert _run(["comfort", str(path), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["meta"] == {"case": "x"}
+    assert len(data["bands"]) == 20
+    assert data["exceeding"]["FDP"] == [6.3]
+    assert data["worst"]["FDP"]["nominal_Hz"] == 6.3
+    assert len(_pngs(tmp_path)) == 4  # default --out: beside the input
+
+
+def test_csv_in_g_reads_the_same_record_as_si_npz(tmp_path, signal):
+    t, az = signal
+    csv = tmp_path / "rec.csv"
+    np.savetxt(csv, np.column_stack([t, az / STANDARD_GRAVITY]), delimiter=",", header="time_s,az_g", fmt="%.12e")
+    npz = tmp_path / "rec2.npz"
+    np.savez(npz, time=t, acceleration=az)
+    t_csv, a_csv, units_csv, _, _ = load_input(csv, "g")
+    t_npz, a_npz, units_npz, meta, _ = load_input(npz, "m/s2")
+    assert (units_csv, units_npz, meta) == ("g", "m/s2", None)
+    np.testing.assert_allclose(make_record(t_csv, a_csv, "g").accel, make_record(t_npz, a_npz, "m/s2").accel, rtol=1e-11)
+
+
+def test_input_errors_exit_2_with_a_message(tmp_path, signal, capsys):
+    t, az = signal
+    csv = tmp_path / "rec.csv"
+    np.savetxt(csv, np.column_stack([t, az]), delimiter=",")
+    assert _run(["comfort", str(csv)]) == 2
+    assert "--units is required" in capsys.readouterr().err
+    results = tmp_path / "res.npz"
+    np.savez(results, time=t, pilot_az=az, meta_json="{}")
+    assert _run(["comfort", str(results), "--units", "g"]) == 2
+    assert "conflicts with results file" in capsys.readouterr().err
+    args = argparse.Namespace(input=str(csv), units="mps", out=None, json=False)
+    assert run(args) == 2
+    assert "units='mps' is not supported" in capsys.readouterr().err
+    assert _run(["comfort", str(tmp_path / "rec.txt"), "--units", "g"]) == 2
+    assert "valid: '.npz', '.csv'" in capsys.readouterr().err
+
+
+def test_comfort_for_demo_returns_json_ready_summary(tmp_path, signal):
+    t, az = signal
+    summary = comfort_for_demo(t, az, tmp_path / "demo")
+    json.dumps(summary)
+    assert summary["exceeding"]["FDP"] == [6.3]
+    assert set(summary["worst"]) == {"FDP", "EL", "RC"}
+    assert len(summary["figures"]) == 2 and all((tmp_path / "demo" / p.split("/")[-1]).exists() for p in summary["figures"])
+
+
+def test_figures_are_figures(signal):
+    t, az = signal
+    report = check_comfort(t, az)
+    ansi = plot_ansi_chart(report)
+    assert isinstance(ansi, Figure) and len(ansi.axes) == 20
+    margins = plot_margins(report)
+    assert len(margins.axes[0].patches) == 60  # 20 bands x 3 boundaries
+    assert len(time_history(t, az, speed=np.linspace(0, 20, t.size)).axes) == 2
+    assert isinstance(spectrogram(t, az), Figure)
