@@ -118,3 +118,19 @@ def test_bad_strut_input_names_field_value_and_range(field, value):
         strut(**{field: value})
     assert err.value.field == field
     assert "valid range" in str(err.value)
+
+
+def test_friction_is_off_by_default_and_opposes_the_stroke_rate_when_on():
+    off = strut()
+    f_no, _, _ = strut_force(off, 0.2, 0.1, 3e3)
+    f_ref = pneumatic_force_at_stroke(off, 0.2) + hydraulic_force(off, 0.1)
+    assert float(f_no) == pytest.approx(float(f_ref), rel=1e-14)  # the paper's model by default
+    on = strut(seal_friction=0.03, bearing_friction=0.05, friction_velocity=1e-3, bearing_spacing=0.2, axle_arm=0.6)
+    gas = float(pneumatic_force_at_stroke(on, 0.2))
+    side = 3e3
+    # bearings at b = b0 + s = 0.4 m, axle arm l = l0 - s = 0.4 m: N_u + N_l = F (2 l + b) / b
+    expected = 0.03 * gas + 0.05 * side * (2 * 0.4 + 0.4) / 0.4
+    for rate in (0.1, -0.1):
+        total, _, f_hyd = strut_force(on, 0.2, rate, side)
+        friction = float(total - gas - f_hyd)
+        assert friction == pytest.approx(np.sign(rate) * expected * np.tanh(abs(rate) / 1e-3), rel=1e-12)
