@@ -206,8 +206,10 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=cmd_demo)
 
     from .comfort.command import register as register_comfort
+    from .nastran.command import register as register_modes
 
     register_comfort(sub)
+    register_modes(sub)
     return parser
 
 
