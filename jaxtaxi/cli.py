@@ -150,7 +150,7 @@ def cmd_demo(args) -> int:
     from .plots import save_figure, spectrogram, time_history
 
     out_dir = Path(args.out)
-    case = load_case(example_case_path())
+    case = load_case(example_case_path("gbj18_fe.toml"))
     maneuver = Maneuver.ramp(args.start_speed, args.end_speed, args.duration)
     channels = ["strut_stroke", "strut_force", "tire_force_z"]
     response, wall = run_case(case, maneuver, output_rate=1024.0, channels=channels, solver_method="fixed")

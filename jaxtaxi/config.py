@@ -7,7 +7,13 @@ A case file describes one aircraft on its gears and the runway (see ``data/gbj18
 * ``[stations]``: ``name = [x, y, z]`` in body axes [m];
 * ``[modes]``: ``file`` (a modes TOML, relative to the case file) or inline ``[[modes.mode]]``
   tables with ``name``, ``frequency`` [Hz], ``damping``, ``generalized_mass`` [kg] (default 1,
-  i.e. shapes already mass-normalised) and ``shape = {station = [x, y, z]}``;
+  i.e. shapes already mass-normalised) and ``shape = {station = [x, y, z]}``; or ``bdf`` (a
+  Nastran deck whose modes jaxtaxi computes at load time) with ``damping`` (one ratio, a list
+  per mode, or bands ``[[upper_hz, ratio], ...]``) and optional ``n_modes`` (default 50),
+  ``max_frequency`` [Hz], ``interface`` (station names given static modes) and
+  ``basic_to_body`` (3x3 signed permutation; default diag(1, -1, 1)). The deck then supplies
+  the airframe mass, inertias and station positions; values also given in the case file must
+  agree with it;
 * ``[gears.NAME]``: ``attachment`` (a station), ``axle_mass``, ``wheel_offsets`` and the
   sub-tables ``strut``, ``leg`` and ``tire`` whose keys are the fields of `Strut`, `Leg` and
   `Tire` (a tire value may be one number for every wheel or a list with one per wheel);
@@ -179,34 +185,73 @@ def _runway(table: dict, base: Path) -> Runway | None:
     raise ConfigError("runway.type", kind, "'flat' or 'profile'")
 
 
+def _airframe_from_bdf(table: dict, base: Path, aircraft: dict, stations: dict) -> Airframe:
+    from .nastran import NastranInputError, read_fe_model
+    from .nastran.airframe import DECK_X_FORWARD_Y_PORT, airframe_from_fe
+
+    _keys(table, "modes", {"bdf", "damping"}, {"n_modes", "max_frequency", "interface", "basic_to_body"})
+    try:
+        fe = read_fe_model(base / table["bdf"])
+        airframe = airframe_from_fe(
+            fe,
+            table["damping"],
+            n_modes=int(table.get("n_modes", 50)),
+            max_frequency_hz=table.get("max_frequency"),
+            interface=table.get("interface"),
+            basic_to_body=table.get("basic_to_body", DECK_X_FORWARD_Y_PORT),
+        )
+    except (NastranInputError, ValueError) as err:
+        if isinstance(err, ParameterError):
+            raise ConfigError(f"modes (from {table['bdf']}): {err.field}", err.value, err.valid) from None
+        raise ConfigError("modes.bdf", table["bdf"], f"a deck jaxtaxi can read ({err})") from None
+    for key in ("mass", "roll_inertia", "pitch_inertia"):
+        if key in aircraft and not np.isclose(aircraft[key], float(getattr(airframe, key)), rtol=5e-3):
+            raise ConfigError(f"aircraft.{key}", aircraft[key], f"{float(getattr(airframe, key)):.6g} +- 0.5 % (the deck's value)")
+    for name, vec in stations.items():
+        if name not in airframe.station_names:
+            raise ConfigError(f"stations.{name}", vec, f"a station named in the deck ({list(airframe.station_names)})")
+        deck = np.asarray(airframe.station_xyz[airframe.station_index(name)])
+        if not np.allclose(_vector3(vec, f"stations.{name}"), deck, atol=1e-3):
+            raise ConfigError(f"stations.{name}", vec, f"{deck.round(4).tolist()} +- 1 mm (the deck's position)")
+    return airframe
+
+
+def _airframe_from_table(raw: dict, base: Path, aircraft: dict, stations: dict) -> Airframe:
+    _keys(aircraft, "aircraft", {"mass", "roll_inertia", "pitch_inertia"}, {"name", "pilot_station", "gravity"})
+    names = list(stations)
+    xyz = np.stack([_vector3(stations[n], f"stations.{n}") for n in names]) if names else np.zeros((0, 3))
+    freq, damp, shapes, mode_names = _modes(raw["modes"], base, names)
+    try:
+        return Airframe(
+            mass=aircraft["mass"],
+            roll_inertia=aircraft["roll_inertia"],
+            pitch_inertia=aircraft["pitch_inertia"],
+            station_names=tuple(names),
+            station_xyz=xyz,
+            elastic_frequency=freq,
+            elastic_damping=damp,
+            elastic_shapes=shapes,
+            elastic_names=mode_names,
+        )
+    except ParameterError as err:
+        field = err.field.replace("elastic_frequency", "modes.mode.frequency").replace("elastic_damping", "modes.mode.damping")
+        raise ConfigError(field if field.startswith("modes") else f"aircraft.{field}", err.value, err.valid) from None
+
+
 def load_case(path) -> Case:
     """Read a case TOML file and build the `TaxiModel` (and runway) it describes."""
     path = Path(path)
     raw = _read_toml(path)
-    _keys(raw, "case", {"aircraft", "stations", "modes", "gears"}, {"runway"})
+    from_bdf = isinstance(raw.get("modes"), dict) and "bdf" in raw["modes"]
+    _keys(raw, "case", {"aircraft", "modes", "gears"} | (set() if from_bdf else {"stations"}), {"runway", "stations"})
     aircraft = raw["aircraft"]
-    _keys(aircraft, "aircraft", {"mass", "roll_inertia", "pitch_inertia"}, {"name", "pilot_station", "gravity"})
-    stations = raw["stations"]
+    stations = raw.get("stations", {})
     _keys(stations, "stations", set(), set(stations))
-    names = list(stations)
-    xyz = np.stack([_vector3(stations[n], f"stations.{n}") for n in names]) if names else np.zeros((0, 3))
-    freq, damp, shapes, mode_names = _modes(raw["modes"], path.parent, names)
-    airframe_fields = {
-        "mass": aircraft["mass"],
-        "roll_inertia": aircraft["roll_inertia"],
-        "pitch_inertia": aircraft["pitch_inertia"],
-        "station_names": tuple(names),
-        "station_xyz": xyz,
-        "elastic_frequency": freq,
-        "elastic_damping": damp,
-        "elastic_shapes": shapes,
-        "elastic_names": mode_names,
-    }
-    try:
-        airframe = Airframe(**airframe_fields)
-    except ParameterError as err:
-        field = err.field.replace("elastic_frequency", "modes.mode.frequency").replace("elastic_damping", "modes.mode.damping")
-        raise ConfigError(field if field.startswith("modes") else f"aircraft.{field}", err.value, err.valid) from None
+    if from_bdf:
+        _keys(aircraft, "aircraft", set(), {"name", "pilot_station", "gravity", "mass", "roll_inertia", "pitch_inertia"})
+        airframe = _airframe_from_bdf(raw["modes"], path.parent, aircraft, stations)
+    else:
+        airframe = _airframe_from_table(raw, path.parent, aircraft, stations)
     gears = raw["gears"]
     if not isinstance(gears, dict) or not gears:
         raise ConfigError("gears", gears, "one or more [gears.NAME] tables")
@@ -226,13 +271,14 @@ def load_case(path) -> Case:
     return Case(str(aircraft.get("name", path.stem)), model, runway, path, raw)
 
 
-def example_case_path() -> Path:
-    """Path of the shipped example aircraft case (``data/gbj18.toml``)."""
+def example_case_path(name: str = "gbj18.toml") -> Path:
+    """Path of a shipped example case: ``gbj18.toml`` (modal set given as data) or
+    ``gbj18_fe.toml`` (modes computed from the Nastran stick model ``gbj18.bdf``)."""
     here = Path(__file__).resolve().parent
-    for candidate in (here / "data" / "gbj18.toml", here.parent / "data" / "gbj18.toml"):
+    for candidate in (here / "data" / name, here.parent / "data" / name):
         if candidate.is_file():
             return candidate
-    raise FileNotFoundError("the example case data/gbj18.toml is not installed with jaxtaxi")
+    raise FileNotFoundError(f"the example case data/{name} is not installed with jaxtaxi")
 
 
 def replace(module: eqx.Module, **changes) -> eqx.Module:
