@@ -54,7 +54,7 @@ def ground_modes(model: TaxiModel, runway: Runway, maneuver: Maneuver) -> Ground
     n_modes = model.airframe.n_modes
     keep = values.imag > 1e-6
     values, vectors = values[keep], vectors[:, keep]
-    order = np.argsort(values.imag)
+    order = np.argsort(np.abs(values))
     values, vectors = values[order], vectors[:, order]
     omega = np.abs(values)
     # kinetic-energy shares of each eigenvector: modal rates (mass-normalised) and axle rates
