@@ -154,12 +154,11 @@ def pneumatic_force_at_stroke(strut: Strut, stroke):
     def residual(s_gas):
         return s_gas + c * pneumatic_force(strut, s_gas) - stroke
 
-    def newton(f, s_start):
-        def step(_, s):
+    def newton(f, s):
+        for _ in range(_NEWTON_ITERATIONS):  # unrolled: a loop costs more than the steps on CPU
             value, slope = jax.jvp(f, (s,), (jnp.ones_like(s),))
-            return s - value / slope
-
-        return jax.lax.fori_loop(0, _NEWTON_ITERATIONS, step, s_start)
+            s = s - value / slope
+        return s
 
     def tangent_solve(g, y):
         return y / g(jnp.ones_like(y))
