@@ -3,22 +3,34 @@
 What it is for: checking `jaxtaxi.model.vector_field` and `jaxtaxi.simulate` against a second,
 separately written implementation of the same equations (paper eqs. 1-10 and the module
 docstrings of `airframe`, `strut`, `leg`, `tire`, `gear`, `runway`, `maneuver`, `model`),
-integrated by `scipy.integrate.solve_ivp` (DOP853 by default) at tight tolerances.
+integrated by `scipy.integrate.solve_ivp` (DOP853 by default) at tight tolerances
+(`tests/test_reference.py`).
 
-It is deliberately slow and deliberately independent: nothing here calls the JAX model, strut,
-tire, leg or equilibrium functions. Parameter values are only *read* out of a `TaxiModel`,
-`Runway` and `Maneuver` (leaves converted with ``np.asarray``) by `reference_params`; every
-formula is re-derived and re-written in numpy:
+It is deliberately slow (plain numpy, about a millisecond per right-hand side, seconds to
+minutes per simulated second) and deliberately independent: nothing here calls the JAX
+model, strut, tire, leg or equilibrium functions. Parameter values are only *read* out of a
+`TaxiModel`, `Runway` and `Maneuver` (leaves converted with ``np.asarray``) by
+`reference_params`; every formula is re-derived and re-written in numpy:
 
 * rigid mode shapes from the mass and inertias (heave 1/sqrt(m), pitch (-z, 0, x)/sqrt(Iyy),
   roll (0, z, -y)/sqrt(Ixx)); elastic shapes, frequencies and damping taken as given;
 * eq. 7 (gas plus oil stroke) inverted for the pneumatic force with `scipy.optimize.brentq`
   (the JAX code uses Newton's method);
-* tire spring deflection rates from closed-form derivatives of the free radius (chord cut plus
-  quadratic smooth maximum) and of the ray length (implicit differentiation of
+* tire spring deflection rates from closed-form time derivatives of the free radius (chord
+  cut with eased edges) and of the ray length (implicit differentiation of
   z - d*cos(a) = h(x + d*sin(a))), not automatic differentiation;
-* the ray length solved to convergence (fixed point iterated until it stops changing);
-* the runway by a separately written uniform Catmull-Rom cubic with mirrored end stencils.
+* the ray length solved to convergence (fixed point iterated until it stops changing; exact
+  on a level runway);
+* the runway by a separately written uniform Catmull-Rom (Hermite) cubic with mirrored end
+  points;
+* the integration split at every switch of the piecewise-smooth right-hand side (tire
+  springs entering or leaving contact, flat-spot edge branches, orifice direction), see
+  `reference_simulate`.
+
+Conventions taken from the JAX code where the docstrings leave them open: the wheel angle is
+theta_w = (X(t) + axle_x)/R_roll with X(t) the CG's runway distance (so the flat-spot and
+unbalance phases are material angles at X = 0), and the unbalance's tangential term uses the
+prescribed acceleration only, Omega_dot = (dV/dt)/R_roll.
 
 State layout of the flat vector ``y``: ``q`` (n_modes), ``q_rate`` (n_modes), ``axle_z``,
 ``axle_z_rate``, ``axle_x``, ``axle_x_rate`` (n_gears each), i.e. the field order of
@@ -141,6 +153,7 @@ def reference_params(model, runway, maneuver) -> dict:
         rolling_radius=leaves(tires.rolling_radius),
         k_spring=leaves(tires.spring_stiffness)[..., None],
         c_spring=leaves(tires.spring_damping)[..., None],
+        delta_c=leaves(tires.damping_transition)[..., None],
         cos_a=np.cos(alpha),
         sin_a=np.sin(alpha),
         depth=depth[..., None],
@@ -234,7 +247,7 @@ def _ray_length(rw, x, z, cos_a, sin_a):
     for _ in range(60):
         h, _ = _runway_height_slope(rw, x + d * sin_a)
         d_new = (z - h) / cos_a
-        done = np.max(np.abs(d_new - d)) <= 1e-15
+        done = np.max(np.abs(d_new - d)) <= 1e-14  # metres; the next iterate is ~|h'*tan(a)| closer
         d = d_new
         if done:
             break
@@ -369,20 +382,24 @@ def _springs(tp, rw, x_axle, z, x_rate, z_rate, rolled, mode=None):
     return r_free - d, r_rate - d_rate, raw, wheel_angle, spin
 
 
+def _push(tp, delta, delta_rate):
+    """k*delta + c*min(delta/delta_c, 1)*delta_dot [N]: the damper engages over delta_c."""
+    return tp["k_spring"] * delta + tp["c_spring"] * np.minimum(delta / tp["delta_c"], 1.0) * delta_rate
+
+
 def _contact_measure(tp, delta, delta_rate):
-    """min(k*delta, k*delta + c*delta_dot) [N]: a spring pushes exactly where this is > 0."""
-    k_delta = tp["k_spring"] * delta
-    return np.minimum(k_delta, k_delta + tp["c_spring"] * delta_rate)
+    """min(k*delta, push) [N]: a spring pushes exactly where this is > 0."""
+    return np.minimum(tp["k_spring"] * delta, _push(tp, delta, delta_rate))
 
 
 def _tire_forces(tp, delta, delta_rate, wheel_angle, spin, accel, active=None):
     """Ground (radial springs) plus unbalance force on each axle, summed over its wheels.
 
-    Spring force f_j = max(0, k*delta_j + c*delta_j_dot) where delta_j > 0, else 0 (no
+    Spring force f_j = max(0, k*delta_j + c*min(delta_j/delta_c, 1)*delta_j_dot) where delta_j > 0, else 0 (no
     tension). With ``active`` (a boolean mask) the contact set is frozen instead:
     f_j = k*delta + c*delta_dot on the mask, 0 off it. Returns (f_x, f_z), (n_gears,).
     """
-    push = tp["k_spring"] * delta + tp["c_spring"] * delta_rate
+    push = _push(tp, delta, delta_rate)
     if active is None:
         f = np.where(delta > 0, np.maximum(push, 0.0), 0.0)
     else:
@@ -425,6 +442,14 @@ def _stroke_rates(y, p):
 
 
 def _vector_field(t, y, p, mode=None):
+    """The equations of motion (``mode``: frozen branches, see `reference_simulate`).
+
+    Airframe (eq. 1 per mode): q'' = sum_g Phi_x(A_g)*F_leg + Phi_z(A_g)*F_strut + Q_grav
+    - 2*zeta*omega*q' - omega^2*q. Axle g: m_u*z'' = F_tire_z - F_strut - m_u*g and
+    m_u*(x'' + dV/dt) = F_tire_x - F_leg. Stroke s = z_axle - R_ref - u_z(A), leg deflection
+    DEF_x = x_axle - u_x(A); the strut force carries the leg's conservative axial term
+    dK_TP/ds*DEF_x^2/2.
+    """
     q, qd, az, azd, ax, axd, distance, speed = _kinematics(t, y, p)
     accel = p["maneuver"]["accel"]
     phi_x, phi_z = p["phi_x"], p["phi_z"]
@@ -591,10 +616,12 @@ def reference_simulate(
         # little beyond the event), then restart from the event state
         t_after = min(t1 + max(1e-12, 1e-9 * abs(t1)), t_end)
         mode = _classify(t_after, sol.sol(t_after), params)
+        if t_end - t1 <= 1e-13 * max(1.0, abs(t_end)):
+            break  # the switch is at the end: nothing left to integrate
+        # restart with the recent step size (solve_ivp's own first-step guess is cautious)
         steps = np.diff(sol.t)
-        first_step = float(np.max(steps[-3:])) if steps.size else None
-        if first_step is not None and not first_step > 1e-10:
-            first_step = None
+        first_step = float(np.max(steps[-3:])) if steps.size else 0.0
+        first_step = min(first_step, t_end - t1) if first_step > 1e-10 else None
         t0, y = t1, sol.y_events[0][-1]
     # output at the grid times from the segment that holds them
     ends = np.array([s[1] for s in segments])

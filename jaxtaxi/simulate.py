@@ -46,7 +46,7 @@ class SolverOptions(eqx.Module):
     """
 
     method: Literal["fixed", "adaptive"] = eqx.field(static=True, default="fixed")
-    max_step: float = eqx.field(static=True, default=5e-4)
+    max_step: float = eqx.field(static=True, default=2.5e-4)
     rtol: float = eqx.field(static=True, default=1e-6)
     atol: float = eqx.field(static=True, default=1e-8)
     max_steps: int = eqx.field(static=True, default=2_000_000)

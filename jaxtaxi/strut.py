@@ -27,7 +27,7 @@ from jaxtyping import Array, Float
 from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
 
-_NEWTON_ITERATIONS = 6
+_NEWTON_ITERATIONS = 8
 
 
 class Strut(eqx.Module):

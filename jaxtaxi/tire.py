@@ -10,8 +10,11 @@ travelled, rolling radius R_roll), so the flat spot comes round once per 2*pi*R_
 
 Each spring's deflection is delta_j = R(psi_j) - d_j, with d_j the distance from the axle
 along the ray to the runway surface. Springs in contact (delta_j > 0) push the axle along
-the ray with f_j = max(0, k*delta_j + c*delta_j_dot); out of contact they carry nothing,
-so a lifted tire gives exactly zero force (no tension, no NaN).
+the ray with f_j = max(0, k*delta_j + c*min(delta_j/delta_c, 1)*delta_j_dot): the damper
+engages over the first delta_c (``damping_transition``) of deflection, so the force is
+continuous when a spring touches down (a damper switched on at full strength would make it
+jump by c*delta_dot and cut fixed-step accuracy to first order). Out of contact the springs
+carry nothing, so a lifted tire gives exactly zero force (no tension, no NaN).
 
 Flat spot: a chord cut of depth h, with sharp edges or edges rounded over an angular width
 ``flat_spot_rounding`` next to each edge: there the cut eases in quadratically from zero,
@@ -49,6 +52,7 @@ class Tire(eqx.Module):
 
     - ``radius``: unloaded radius R [m]; ``rolling_radius``: R_roll [m], 0 < R_roll <= R.
     - ``spring_stiffness``: k of each radial spring [N/m]; ``spring_damping``: c [N s/m].
+    - ``damping_transition``: deflection delta_c over which the damper engages [m].
     - ``spring_spacing``: d_alpha between springs [rad]; ``n_springs``: N, odd (static).
     - ``flat_spot_depth``: h [m], 0 <= h < R (0: round tire).
     - ``flat_spot_rounding``: angular width of the rounded edges [rad] (0: sharp edges).
@@ -61,6 +65,7 @@ class Tire(eqx.Module):
     rolling_radius: Float[Array, ""] = float_field()
     spring_stiffness: Float[Array, ""] = float_field()
     spring_damping: Float[Array, ""] = float_field(default=0.0)
+    damping_transition: Float[Array, ""] = float_field(default=1e-3)
     spring_spacing: Float[Array, ""] = float_field(default=math.radians(2.0))
     n_springs: int = eqx.field(static=True, default=51)
     flat_spot_depth: Float[Array, ""] = float_field(default=0.0)
@@ -73,6 +78,7 @@ class Tire(eqx.Module):
         check_positive("radius", self.radius)
         check_positive("spring_stiffness", self.spring_stiffness)
         check_nonnegative("spring_damping", self.spring_damping)
+        check_positive("damping_transition", self.damping_transition)
         check_positive("spring_spacing", self.spring_spacing)
         check_nonnegative("flat_spot_rounding", self.flat_spot_rounding)
         check_nonnegative("unbalance", self.unbalance)
@@ -180,12 +186,9 @@ def contact_force(tire: Tire, axle, axle_rate, wheel_angle, spin_rate, elevation
     delta, delta_rate = jax.jvp(
         deflection, (x, z, wheel_angle), (axle_rate[0], axle_rate[1], spin_rate)
     )
-    in_contact = delta > 0
-    f = jnp.where(
-        in_contact,
-        jnp.maximum(tire.spring_stiffness * delta + tire.spring_damping * delta_rate, 0.0),
-        0.0,
-    )
+    engaged = jnp.clip(delta / tire.damping_transition, 0.0, 1.0)
+    push = tire.spring_stiffness * delta + tire.spring_damping * engaged * delta_rate
+    f = jnp.where(delta > 0, jnp.maximum(push, 0.0), 0.0)
     return -jnp.sum(f * sin_a), jnp.sum(f * cos_a), delta
 
 

@@ -34,12 +34,13 @@ def test_eq4_polytropic_law_by_hand():
 
 def test_eq7_inverse_round_trip():
     s = strut()
-    strokes = jnp.linspace(-0.005, 0.305, 63)
+    # from past the top stop to 2.5 cm into the bottoming stop (1.8 mm short of the gas limit)
+    strokes = jnp.linspace(-0.005, 0.325, 67)
     forces = jax.vmap(lambda x: pneumatic_force_at_stroke(s, x))(strokes)
     back = jax.vmap(lambda f: stroke_at_pneumatic_force(s, f))(forces)
     assert float(jnp.max(jnp.abs(back - strokes))) <= 1e-10
     # and the oil part is the paper's eq. 6: F*V_oil/(beta*Aa^2)
-    f = forces[40]
+    f = forces[45]
     oil = float(stroke_at_pneumatic_force(s, f) - gas_stroke(s, f))
     assert oil == pytest.approx(float(f) * 3.0e-3 / (1.5e9 * 7.1e-3**2), rel=1e-12)
 

@@ -1,0 +1,287 @@
+"""The JAX taxi model against the independent numpy/scipy reference (`jaxtaxi.numpy_reference`).
+
+* vector field: `jaxtaxi.model.vector_field` equals `reference_vector_field` to 1e-9 of the
+  largest component, at the static equilibrium and at perturbed states with a flat spot in
+  the contact patch (example aircraft, 18 m/s);
+* trajectory: `jaxtaxi.simulate` (default fixed-step Tsit5) and `reference_simulate`
+  (solve_ivp DOP853, rtol 1e-10) from the same equilibrium give the same pilot a_z rms to
+  1e-4 (relative; the issue's criterion) on a 0.15 s run at 18 m/s with shallow flat spots
+  (5 mm main, 2 mm nose: the tires stay in contact) and the wheel unbalance on;
+* a sloped runway (expected to fail: the JAX ray solve stops after two fixed-point
+  iterations, see the xfail reason).
+
+A 1 s run and the adaptive JAX solver (which converges onto the reference point by point)
+are in the ``slow`` tests (``pytest -m slow``).
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from concurrent.futures import ThreadPoolExecutor
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxtaxi
+from jaxtaxi.config import example_case_path
+from jaxtaxi.model import TaxiState, vector_field
+from jaxtaxi.numpy_reference import (
+    reference_params,
+    reference_pilot_az,
+    reference_simulate,
+    reference_vector_field,
+    state_to_vector,
+)
+
+jax.config.update("jax_enable_x64", True)
+
+_sim = importlib.import_module("jaxtaxi.simulate")  # the module (jaxtaxi.simulate is the function)
+# reuse simulate's compiled equilibrium when it exists, so the solve is compiled once
+_equilibrium = getattr(_sim, "_equilibrium_jit", None) or eqx.filter_jit(jaxtaxi.static_equilibrium)
+_vector_field = eqx.filter_jit(vector_field)
+
+SPEED = 18.0
+VF_TOL = 1e-9  # vector field: max abs difference / max abs component
+RMS_TOL = 1e-4  # trajectory: |rms_jax - rms_ref| / rms_ref (the issue's criterion)
+PEAK_TOL = 2e-3  # trajectory: max |a_jax - a_ref| / max |a_ref|
+
+
+def _flat_runway(model, maneuver):
+    first, last = _sim.required_runway(model, maneuver)
+    return jaxtaxi.Runway.flat(last - first + 10.0, first - 5.0)
+
+
+def _unflatten(y, like: TaxiState) -> TaxiState:
+    leaves, sizes = [], [np.size(getattr(like, f)) for f in ("q", "q_rate", "axle_z", "axle_z_rate", "axle_x", "axle_x_rate")]
+    offsets = np.cumsum([0] + sizes)
+    for a, b in zip(offsets[:-1], offsets[1:]):
+        leaves.append(jnp.asarray(y[a:b]))
+    return TaxiState(*leaves)
+
+
+def _jax_field(t, y, like, model, runway, maneuver):
+    derivative = _vector_field(jnp.asarray(t), _unflatten(y, like), (model, runway, maneuver))
+    return state_to_vector(derivative)
+
+
+def _relative(a, b):
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def _with_tires(model, **leaves):
+    """A copy of ``model`` with tire leaves (n_gears, n_wheels) replaced."""
+    names = list(leaves)
+    return eqx.tree_at(
+        lambda m: tuple(getattr(m.gears.tires, n) for n in names),
+        model,
+        tuple(jnp.asarray(leaves[n], dtype=float) for n in names),
+    )
+
+
+@pytest.fixture(scope="module")
+def example():
+    model = jaxtaxi.load_case(example_case_path()).model
+    maneuver = jaxtaxi.Maneuver.constant(SPEED, 0.5)
+    runway = _flat_runway(model, maneuver)
+    state, residual = _equilibrium(model, runway, maneuver)
+    assert float(residual) < 1e-9 * float(model.gravity)
+    return model, runway, maneuver, state
+
+
+def _bottom_times(model, maneuver, state, gear, wheel):
+    """First time >= 0 at which wheel (gear, wheel)'s flat-spot centre points straight down,
+    and the time its leading edge reaches the ground (theta_w = phase - half-angle)."""
+    tires = model.gears.tires
+    rr = float(tires.rolling_radius[gear, wheel])
+    phase = float(tires.flat_spot_phase[gear, wheel])
+    r, h = float(tires.radius[gear, wheel]), float(tires.flat_spot_depth[gear, wheel])
+    half_angle = math.acos(1 - h / r)
+    x0 = float(maneuver.start_distance) + float(state.axle_x[gear])
+    period = 2 * math.pi * rr / SPEED
+    t_centre = ((phase * rr - x0) / SPEED) % period
+    t_edge = ((phase - 0.8 * half_angle) * rr - x0) / SPEED % period
+    return t_centre, t_edge
+
+
+def _perturbed(state, seed):
+    rng = np.random.default_rng(seed)
+    y = state_to_vector(state).copy()
+    m, g = np.size(state.q), np.size(state.axle_z)
+    y[3:m] += rng.normal(0.0, 0.02, m - 3)  # elastic modal coordinates
+    y[m : 2 * m] += rng.normal(0.0, 0.3, m)  # modal rates
+    o = 2 * m
+    y[o : o + g] += rng.uniform(-2e-3, 2e-3, g)  # axle heights
+    y[o + g : o + 2 * g] += rng.uniform(-0.1, 0.1, g)
+    y[o + 2 * g : o + 3 * g] += rng.uniform(-1e-3, 1e-3, g)  # axle fore-aft
+    y[o + 3 * g : o + 4 * g] += rng.uniform(-0.05, 0.05, g)
+    return y
+
+
+def test_equilibrium_is_at_rest_in_the_reference(example):
+    """The JAX equilibrium leaves no acceleration in the reference model at zero speed."""
+    model, runway, maneuver, state = example
+    rest = eqx.tree_at(lambda m: (m.start_speed, m.end_speed), maneuver, (jnp.zeros(()), jnp.zeros(())))
+    params = reference_params(model, runway, rest)
+    derivative = reference_vector_field(0.0, state_to_vector(state), params)
+    m, g = np.size(state.q), np.size(state.axle_z)
+    # physical accelerations [m/s^2]: every station of the airframe (rigid plus elastic), axles
+    station = params["shapes"].reshape(-1, m) @ derivative[m : 2 * m]
+    axles = np.concatenate([derivative[2 * m + g : 2 * m + 2 * g], derivative[2 * m + 3 * g :]])
+    worst = float(max(np.max(np.abs(station)), np.max(np.abs(axles))))
+    assert worst < 1e-9 * float(model.gravity), f"reference residual acceleration {worst:.3g} m/s^2 at the JAX equilibrium"
+
+
+def _vf_cases():
+    # (label, gear, wheel, which time, perturbation seed or None)
+    return [
+        ("equilibrium", None, None, None, None),
+        ("equilibrium+perturbed", None, None, None, 1),
+        ("main_left w0 flat centre", 1, 0, "centre", None),
+        ("main_left w0 flat centre+perturbed", 1, 0, "centre", 2),
+        ("main_left w1 flat edge+perturbed", 1, 1, "edge", 3),
+        ("main_right w1 flat centre+perturbed", 2, 1, "centre", 4),
+        ("main_right w0 flat edge+perturbed", 2, 0, "edge", 5),
+        ("nose w0 flat centre+perturbed", 0, 0, "centre", 6),
+        ("nose w1 flat edge", 0, 1, "edge", None),
+    ]
+
+
+@pytest.mark.parametrize("label, gear, wheel, when, seed", _vf_cases(), ids=[c[0] for c in _vf_cases()])
+def test_vector_field_matches_reference(example, label, gear, wheel, when, seed):
+    model, runway, maneuver, state = example
+    t = 0.0 if gear is None else _bottom_times(model, maneuver, state, gear, wheel)[0 if when == "centre" else 1]
+    y = state_to_vector(state) if seed is None else _perturbed(state, seed)
+    params = reference_params(model, runway, maneuver)
+    expected = reference_vector_field(t, y, params)
+    got = _jax_field(t, y, state, model, runway, maneuver)
+    err = _relative(got, expected)
+    print(f"vector field, {label}: t = {t:.6f} s, relative error {err:.3g}")
+    assert err < VF_TOL, f"{label}: t = {t:.6f} s, max |jax - ref| / max |ref| = {err:.3g}"
+    if gear is not None:
+        # the state really exercises the flat spot: a round tire gives a different field
+        round_params = reference_params(_with_tires(model, flat_spot_depth=np.zeros(model.gears.tires.radius.shape)), runway, maneuver)
+        assert _relative(reference_vector_field(t, y, round_params), expected) > 1e3 * VF_TOL
+
+
+def test_vector_field_comparison_detects_small_changes(example):
+    """A 1e-6 relative change of the tire damping is far above the comparison's tolerance."""
+    model, runway, maneuver, state = example
+    y = _perturbed(state, 7)
+    t = _bottom_times(model, maneuver, state, 1, 0)[1]
+    changed = _with_tires(model, spring_damping=np.asarray(model.gears.tires.spring_damping) * (1 + 1e-6))
+    got = _jax_field(t, y, state, changed, runway, maneuver)
+    expected = reference_vector_field(t, y, reference_params(model, runway, maneuver))
+    assert _relative(got, expected) > 10 * VF_TOL
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="jaxtaxi.tire.ray_lengths stops the fixed-point ray solve after _RAY_ITERATIONS = 2 "
+    "iterations, leaving an error d*(h'*tan(alpha))**3 in each ray length (~7e-6 m at 2 % and "
+    "50 deg); the reference solves z - d*cos(a) = h(x + d*sin(a)) to convergence",
+)
+def test_vector_field_matches_reference_on_sloped_runway(example):
+    """A runway rising 2 % (two samples, so the compiled field is reused); the aircraft is
+    heaved and pitched with it, so strokes, leg and tire deflections stay as on the level."""
+    model, flat, maneuver, state = example
+    slope = 0.02
+    start, end = float(flat.start), float(flat.end)
+    runway = jaxtaxi.Runway(start=start, spacing=end - start, elevation=np.array([slope * start, slope * end]))
+    y = _perturbed(state, 8)
+    m, g = np.size(state.q), np.size(state.axle_z)
+    params = reference_params(model, runway, maneuver)
+    phi_x = params["phi_x"]  # (n_gears, n_modes) fore-aft shapes at the attachments
+    worst = 0.0
+    for t in (0.0, 0.1, 0.3):
+        y_t = y.copy()
+        distance = float(maneuver.distance(t))
+        lift = np.zeros(m)
+        lift[0] = math.sqrt(float(model.airframe.mass)) * slope * distance  # heave
+        lift[1] = math.sqrt(float(model.airframe.pitch_inertia)) * slope  # pitch nose-up by the slope
+        y_t[:m] += lift
+        y_t[2 * m + 2 * g : 2 * m + 3 * g] += phi_x @ lift  # the axles follow the attachments fore-aft
+        x_axle = distance + params["station_x"] + y_t[2 * m + 2 * g : 2 * m + 3 * g]
+        y_t[2 * m : 2 * m + g] += slope * x_axle  # and the runway up
+        expected = reference_vector_field(t, y_t, params)
+        got = _jax_field(t, y_t, state, model, runway, maneuver)
+        worst = max(worst, _relative(got, expected))
+    print(f"vector field, 2 % sloped runway: relative error {worst:.3g}")
+    assert worst < VF_TOL, f"sloped runway: max |jax - ref| / max |ref| = {worst:.3g}"
+
+
+def _short_case(duration):
+    """Example aircraft at 18 m/s with 5 mm (main) and 2 mm (nose) flat spots, rounded over
+    2 degrees, unbalance on: the tires stay in contact."""
+    model = jaxtaxi.load_case(example_case_path()).model
+    nose = np.array(["nose" in n for n in model.gear_names])
+    shape = model.gears.tires.radius.shape
+    depth = np.where(nose[:, None], 0.002, 0.005) * np.ones(shape)
+    rounding = np.full(shape, math.radians(2.0))
+    model = _with_tires(model, flat_spot_depth=depth, flat_spot_rounding=rounding)
+    # the rounded edges must not reach the flat-spot centre (Tire's own check, bypassed by tree_at)
+    r = np.asarray(model.gears.tires.radius)
+    c = 1 - depth / r
+    assert np.all(r * np.sqrt(1 - c**2) / c * rounding < depth)
+    assert np.all(np.asarray(model.gears.tires.unbalance) > 0)
+    maneuver = jaxtaxi.Maneuver.constant(SPEED, duration)
+    runway = _flat_runway(model, maneuver)
+    return model, runway, maneuver
+
+
+def _compare_runs(duration, solver=None):
+    model, runway, maneuver = _short_case(duration)
+    state, residual = _equilibrium(model, runway, maneuver)
+    assert float(residual) < 1e-9 * float(model.gravity)
+    kwargs = {} if solver is None else {"solver": solver}
+    # the reference integrates in a thread while JAX traces and compiles (XLA releases the GIL)
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        reference = pool.submit(reference_simulate, model, runway, maneuver, state)
+        response = jaxtaxi.simulate(model, runway, maneuver, **kwargs)
+        time, az_ref, stats = reference.result()
+    az_jax = np.asarray(response.pilot_az)
+    np.testing.assert_allclose(np.asarray(response.time), time, rtol=0, atol=1e-12)
+    # the reference output at t = 0 is the equilibrium: no acceleration
+    assert abs(reference_pilot_az(0.0, state_to_vector(state), reference_params(model, runway, maneuver))) < 1e-6 * SPEED
+    rms_jax, rms_ref = float(np.sqrt(np.mean(az_jax**2))), float(np.sqrt(np.mean(az_ref**2)))
+    rms_rel = abs(rms_jax - rms_ref) / rms_ref
+    peak_rel = float(np.max(np.abs(az_jax - az_ref)) / np.max(np.abs(az_ref)))
+    summary = (
+        f"{duration:g} s at {SPEED:g} m/s: pilot a_z rms jax {rms_jax:.9g}, ref {rms_ref:.9g} m/s^2, "
+        f"relative difference {rms_rel:.3g}; max |jax - ref| / peak {peak_rel:.3g} (peak "
+        f"{np.max(np.abs(az_ref)):.4g} m/s^2); reference: {stats['n_steps']} steps, {stats['nfev']} "
+        f"evaluations, {stats['n_events']} switches, {stats['wall_s']:.1f} s"
+    )
+    print(summary)
+    return rms_ref, rms_rel, peak_rel, summary
+
+
+def test_trajectory_matches_reference():
+    # 0.15 s: every flat spot (main and nose) passes through its contact patch once.
+    # History: with the tire damper switched on at full strength at touch-down the fixed-step
+    # error was first order (6.7e-4 here at 0.49 ms); the damper now engages over the first
+    # millimetre of deflection, the error is second order, and the default step (0.244 ms at
+    # 1024 Hz) meets the criterion.
+    rms_ref, rms_rel, peak_rel, summary = _compare_runs(0.15)
+    assert rms_ref > 0.05  # the flat spots and the unbalance do excite the aircraft
+    assert rms_rel < RMS_TOL, summary
+    assert peak_rel < PEAK_TOL, summary
+
+
+@pytest.mark.slow
+def test_trajectory_matches_reference_one_second():
+    _, rms_rel, peak_rel, summary = _compare_runs(1.0)
+    assert rms_rel < RMS_TOL, summary
+    assert peak_rel < PEAK_TOL, summary
+
+
+@pytest.mark.slow
+def test_adaptive_trajectory_matches_reference_pointwise():
+    """At tight tolerance the JAX solution converges onto the reference point by point."""
+    solver = jaxtaxi.SolverOptions(method="adaptive", rtol=1e-10, atol=1e-12)
+    _, rms_rel, peak_rel, summary = _compare_runs(0.25, solver)
+    assert rms_rel < 1e-6, summary
+    assert peak_rel < 1e-5, summary
