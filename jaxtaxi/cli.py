@@ -207,9 +207,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .comfort.command import register as register_comfort
     from .nastran.command import register as register_modes
+    from .runway_command import register as register_runway
 
     register_comfort(sub)
     register_modes(sub)
+    register_runway(sub)
     return parser
 
 

@@ -36,9 +36,6 @@ from jaxtyping import Array, Float
 from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
 
-_RAY_ITERATIONS = 2
-
-
 def _sqrt_nonneg(u):
     """sqrt(max(u, 0)) with a finite (zero) derivative at u = 0 ("double where")."""
     positive = u > 0
@@ -144,29 +141,28 @@ def _free_radius_from_cos(tire: Tire, cos_psi):
 
 
 def ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at):
-    """Distance [m] from the axle at (x, z) along rays of direction cosines (cos_a, sin_a)
-    to the runway surface.
+    """Distance d [m] from the axle at (x, z) along rays of direction cosines (cos_a, sin_a)
+    to the runway surface, and the runway slope h' where each ray meets it.
 
-    Solves z - d*cos(alpha) = h(x + d*sin(alpha)) by fixed-point iteration; the contraction
-    factor is |h'|*tan(alpha), tiny for runway slopes.
+    Solves g(d) = z - d*cos(alpha) - h(x + d*sin(alpha)) = 0: one fixed-point step from the
+    axle's own height (contraction |h'|*tan(alpha)), then one Newton step, exact on a
+    uniform slope and quadratically convergent otherwise.
     """
     d = (z_axle - elevation_at(x_axle)) / cos_a
-    for _ in range(_RAY_ITERATIONS):
-        d = (z_axle - elevation_at(x_axle + d * sin_a)) / cos_a
-    return d
+    d = (z_axle - elevation_at(x_axle + d * sin_a)) / cos_a
+    h, slope = jax.jvp(elevation_at, (x_axle + d * sin_a,), (jnp.ones_like(d),))
+    d = d + (z_axle - d * cos_a - h) / (cos_a + slope * sin_a)
+    return d, slope
 
 
 def spring_deflections(tire: Tire, x_axle, z_axle, wheel_angle, elevation_at):
     """Signed radial deflections delta_j = R(psi_j) - d_j [m], shape (n_springs,)."""
     alpha = tire.spring_angles()
-    return _deflections(tire, jnp.cos(alpha), jnp.sin(alpha), x_axle, z_axle, wheel_angle, elevation_at)
-
-
-def _deflections(tire: Tire, cos_a, sin_a, x_axle, z_axle, wheel_angle, elevation_at):
-    # cos(psi_j) by angle addition: one cos/sin per wheel instead of one per spring
+    cos_a, sin_a = jnp.cos(alpha), jnp.sin(alpha)
     beta = wheel_angle - tire.flat_spot_phase
-    cos_psi = cos_a * jnp.cos(beta) - sin_a * jnp.sin(beta)
-    return _free_radius_from_cos(tire, cos_psi) - ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at)
+    cos_psi = cos_a * jnp.cos(beta) - sin_a * jnp.sin(beta)  # angle addition: no per-spring cos
+    d, _ = ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at)
+    return _free_radius_from_cos(tire, cos_psi) - d
 
 
 def contact_force(tire: Tire, axle, axle_rate, wheel_angle, spin_rate, elevation_at):
@@ -175,17 +171,23 @@ def contact_force(tire: Tire, axle, axle_rate, wheel_angle, spin_rate, elevation
     ``axle`` = (x, z): axle position, X along the runway and height above its datum [m];
     ``axle_rate`` = (x_dot, z_dot) [m/s]; ``wheel_angle`` [rad]; ``spin_rate`` [rad/s].
     Returns ``(f_x, f_z, deflections)``: forces [N] (f_z up, f_x forward) and delta_j [m].
+    The deflection rates are exact time derivatives: the free radius's through its angle, the
+    ray length's by implicit differentiation of g(d) = 0.
     """
     x, z = axle
+    x_rate, z_rate = axle_rate
     alpha = tire.spring_angles()
     cos_a, sin_a = jnp.cos(alpha), jnp.sin(alpha)
-
-    def deflection(x_, z_, theta_):
-        return _deflections(tire, cos_a, sin_a, x_, z_, theta_, elevation_at)
-
-    delta, delta_rate = jax.jvp(
-        deflection, (x, z, wheel_angle), (axle_rate[0], axle_rate[1], spin_rate)
+    beta = wheel_angle - tire.flat_spot_phase
+    cos_b, sin_b = jnp.cos(beta), jnp.sin(beta)
+    cos_psi = cos_a * cos_b - sin_a * sin_b
+    sin_psi = sin_a * cos_b + cos_a * sin_b
+    radius, radius_rate = jax.jvp(
+        lambda c: _free_radius_from_cos(tire, c), (cos_psi,), (-sin_psi * spin_rate,)
     )
+    d, slope = ray_lengths(cos_a, sin_a, x, z, elevation_at)
+    d_rate = (z_rate - slope * x_rate) / (cos_a + slope * sin_a)
+    delta, delta_rate = radius - d, radius_rate - d_rate
     engaged = jnp.clip(delta / tire.damping_transition, 0.0, 1.0)
     push = tire.spring_stiffness * delta + tire.spring_damping * engaged * delta_rate
     f = jnp.where(delta > 0, jnp.maximum(push, 0.0), 0.0)

@@ -178,12 +178,6 @@ def test_vector_field_comparison_detects_small_changes(example):
     assert _relative(got, expected) > 10 * VF_TOL
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="jaxtaxi.tire.ray_lengths stops the fixed-point ray solve after _RAY_ITERATIONS = 2 "
-    "iterations, leaving an error d*(h'*tan(alpha))**3 in each ray length (~7e-6 m at 2 % and "
-    "50 deg); the reference solves z - d*cos(a) = h(x + d*sin(a)) to convergence",
-)
 def test_vector_field_matches_reference_on_sloped_runway(example):
     """A runway rising 2 % (two samples, so the compiled field is reused); the aircraft is
     heaved and pitched with it, so strokes, leg and tire deflections stay as on the level."""
