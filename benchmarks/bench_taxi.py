@@ -72,10 +72,14 @@ def main():
         ("first sweep call (compile + run)", f"{sweep_first:.2f} s", ""),
         ("single run, wall per simulated second", f"{single_ps:.3f} s/s", f"{ref_ps / single_ps:.1f}x faster than scipy"),
         (f"{args.sweep}-speed vmap, wall per speed per simulated second", f"{sweep_ps:.4f} s/s", f"{ref_ps / sweep_ps:.1f}x faster than scipy; {single_ps / sweep_ps:.2f}x single"),
-        (f"scipy RK45 1e-6 reference ({args.reference_duration:g} s, {stats.get('nfev', '?')} RHS)", f"{ref_ps:.2f} s/s", "baseline"),
+        (f"numpy + scipy RK45 1e-6 reference ({args.reference_duration:g} s, {stats.get('nfev', '?')} RHS)", f"{ref_ps:.2f} s/s", "baseline"),
     ]
     width = max(len(r[0]) for r in rows)
-    print(f"jax {jax.__version__}, {jax.devices()[0].platform}, example aircraft GBJ-18, fixed Tsit5 dt = 1/2048 s")
+    from jaxtaxi.simulate import steps_per_sample
+
+    dt = 1 / (1024 * steps_per_sample(1024.0, jt.SolverOptions()))
+    print(f"jax {jax.__version__}, {jax.devices()[0].platform}, example aircraft GBJ-18 (gbj18.toml), "
+          f"{args.duration:g} s runs, default fixed-step Tsit5 dt = {dt * 1e3:.3f} ms, 1024 Hz output")
     for name, value, ratio in rows:
         print(f"{name:<{width}}  {value:>12}  {ratio}")
 

@@ -32,18 +32,18 @@ def main():
 
     jac, _ = _jacobian(model, runway, jt.Maneuver.constant(1.0, 1.0))
     lam = np.linalg.eigvals(np.asarray(jac))
-    dt = 1 / 2048
+    dt = 1 / 4096
     print(f"largest |eigenvalue| at equilibrium: {np.abs(lam).max():.1f} rad/s ({np.abs(lam).max() / 2 / np.pi:.1f} Hz); "
-          f"omega*dt = {np.abs(lam).max() * dt:.3f} at dt = 1/2048 s (Tsit5 stable to about 3.5 on the imaginary axis)")
+          f"omega*dt = {np.abs(lam).max() * dt:.3f} at the default dt = 1/4096 s (Tsit5 stable to about 3.5 on the imaginary axis)")
     k_stop, m_axle = float(model.gears.strut.bottom_stop_stiffness.max()), float(model.gears.axle_mass.min())
     print(f"bottoming stop engaged on the lightest axle: omega = {np.sqrt(k_stop / m_axle):.0f} rad/s, omega*dt = {np.sqrt(k_stop / m_axle) * dt:.2f}")
 
     ref = jt.simulate(model, runway, man, solver=jt.SolverOptions(method="adaptive", rtol=1e-10, atol=1e-12)).pilot_az
     scale = np.sqrt(np.mean(ref**2))
     for label, opts in [
-        ("fixed dt=1/1024", jt.SolverOptions(max_step=1 / 1024)),
-        ("fixed dt=1/2048 (default)", jt.SolverOptions()),
-        ("fixed dt=1/4096", jt.SolverOptions(max_step=1 / 4096)),
+        ("fixed dt=1/2048", jt.SolverOptions(max_step=1 / 2048)),
+        ("fixed dt=1/4096 (default)", jt.SolverOptions()),
+        ("fixed dt=1/8192", jt.SolverOptions(max_step=1 / 8192)),
         ("adaptive rtol 1e-4", jt.SolverOptions(method="adaptive", rtol=1e-4, atol=1e-6)),
         ("adaptive rtol 1e-6", jt.SolverOptions(method="adaptive", rtol=1e-6, atol=1e-8)),
     ]:
