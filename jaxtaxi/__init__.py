@@ -6,15 +6,23 @@ before building models (the CLI does this itself).
 """
 
 from .airframe import Airframe as Airframe
-from .config import Case as Case, load_case as load_case
+from .config import Case as Case
+from .config import load_case as load_case
 from .equilibrium import static_equilibrium as static_equilibrium
-from .errors import ParameterError as ParameterError, SimulationError as SimulationError
-from .gear import Gear as Gear, stack as stack
+from .errors import ParameterError as ParameterError
+from .errors import SimulationError as SimulationError
+from .gear import Gear as Gear
+from .gear import stack as stack
 from .leg import Leg as Leg
 from .maneuver import Maneuver as Maneuver
-from .model import CHANNELS as CHANNELS, TaxiModel as TaxiModel, TaxiState as TaxiState
+from .model import CHANNELS as CHANNELS
+from .model import TaxiModel as TaxiModel
+from .model import TaxiState as TaxiState
 from .runway import Runway as Runway
-from .simulate import Response as Response, SolverOptions as SolverOptions, simulate as simulate, solve as solve
+from .simulate import Response as Response
+from .simulate import SolverOptions as SolverOptions
+from .simulate import simulate as simulate
+from .simulate import solve as solve
 from .strut import Strut as Strut
 from .tire import Tire as Tire
 

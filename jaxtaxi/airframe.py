@@ -21,8 +21,8 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive
+from .leaves import float_field
 
 RIGID_MODE_NAMES = ("heave", "pitch", "roll")
 

@@ -30,7 +30,6 @@ import dataclasses
 import tomllib
 from pathlib import Path
 
-import equinox as eqx
 import numpy as np
 
 from .airframe import Airframe
@@ -280,7 +279,3 @@ def example_case_path(name: str = "gbj18.toml") -> Path:
             return candidate
     raise FileNotFoundError(f"the example case data/{name} is not installed with jaxtaxi")
 
-
-def replace(module: eqx.Module, **changes) -> eqx.Module:
-    """A copy of a parameter module with some fields replaced (re-validated)."""
-    return dataclasses.replace(module, **changes)

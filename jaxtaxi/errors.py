@@ -20,7 +20,7 @@ class ParameterError(ValueError):
         self.field, self.value, self.valid = field, value, valid
         super().__init__(f"{field} = {_show(value)} is invalid: valid range is {valid}")
 
-    def within(self, prefix: str) -> "ParameterError":
+    def within(self, prefix: str) -> ParameterError:
         """The same error with ``prefix.`` put in front of the field name."""
         return ParameterError(f"{prefix}.{self.field}", self.value, self.valid)
 

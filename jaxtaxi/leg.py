@@ -15,11 +15,10 @@ dE/ds = K_TP'(s)*DEF_x**2/2 is added to the strut's axial force so the leg is co
 from __future__ import annotations
 
 import equinox as eqx
-import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from .leaves import float_field
 from .errors import check_nonnegative, check_positive
+from .leaves import float_field
 
 
 class Leg(eqx.Module):

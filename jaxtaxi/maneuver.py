@@ -7,11 +7,10 @@ imposed, so there is no surge degree of freedom. Wheels roll without slip.
 from __future__ import annotations
 
 import equinox as eqx
-import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from .leaves import float_field
 from .errors import check_positive, check_range
+from .leaves import float_field
 
 
 class Maneuver(eqx.Module):
@@ -36,12 +35,12 @@ class Maneuver(eqx.Module):
         check_range("start_distance", self.start_distance)
 
     @classmethod
-    def constant(cls, speed, duration: float, start_distance=0.0) -> "Maneuver":
+    def constant(cls, speed, duration: float, start_distance=0.0) -> Maneuver:
         """Taxi at constant ``speed`` [m/s] for ``duration`` [s]."""
         return cls(speed, speed, float(duration), start_distance)
 
     @classmethod
-    def ramp(cls, start_speed, end_speed, duration: float, start_distance=0.0) -> "Maneuver":
+    def ramp(cls, start_speed, end_speed, duration: float, start_distance=0.0) -> Maneuver:
         """Speed changing linearly from ``start_speed`` to ``end_speed`` [m/s] over ``duration`` [s]."""
         return cls(start_speed, end_speed, float(duration), start_distance)
 

@@ -24,9 +24,9 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .airframe import Airframe
-from .leaves import float_field
 from .errors import ParameterError, check_positive
 from .gear import Gear, stack
+from .leaves import float_field
 from .leg import leg_energy, leg_force
 from .maneuver import Maneuver
 from .runway import Runway
@@ -58,7 +58,7 @@ class TaxiModel(eqx.Module):
         attachments: Sequence[str],
         pilot_station: str = "pilot",
         gravity: float = STANDARD_GRAVITY,
-    ) -> "TaxiModel":
+    ) -> TaxiModel:
         """Assemble a model; ``attachments[i]`` is the airframe station of ``gears[i]``."""
         if not (len(gears) == len(gear_names) == len(attachments)) or not gears:
             raise ParameterError("gears", len(gears), "one or more, each with a name and an attachment")

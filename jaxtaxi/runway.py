@@ -14,8 +14,8 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
-from .leaves import float_field
 from .errors import ParameterError, check_positive, check_range
+from .leaves import float_field
 
 
 class Runway(eqx.Module):
@@ -38,13 +38,13 @@ class Runway(eqx.Module):
         return self.start + self.spacing * (self.elevation.shape[0] - 1)
 
     @classmethod
-    def flat(cls, length: float, start: float = -50.0) -> "Runway":
+    def flat(cls, length: float, start: float = -50.0) -> Runway:
         """A level runway of ``length`` metres starting at X = ``start``."""
         check_positive("length", length)
         return cls(start=start, spacing=length, elevation=np.zeros(2))
 
     @classmethod
-    def from_samples(cls, distance, elevation) -> "Runway":
+    def from_samples(cls, distance, elevation) -> Runway:
         """A runway from samples at uniformly spaced, increasing distances [m]."""
         distance = np.asarray(distance, dtype=float)
         elevation = np.asarray(elevation, dtype=float)

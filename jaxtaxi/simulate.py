@@ -25,8 +25,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .errors import ParameterError, SimulationError, check_positive
 from .equilibrium import static_equilibrium
+from .errors import ParameterError, SimulationError, check_positive
 from .maneuver import Maneuver
 from .model import TaxiModel, TaxiState, check_channels, outputs, vector_field
 from .runway import Runway

@@ -24,8 +24,8 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
+from .leaves import float_field
 
 _NEWTON_ITERATIONS = 8
 

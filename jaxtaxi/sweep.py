@@ -8,13 +8,12 @@ optional progress bar; failed members are reported by speed.
 
 from __future__ import annotations
 
+import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
-
-import diffrax
 
 from .errors import ParameterError, SimulationError
 from .maneuver import Maneuver

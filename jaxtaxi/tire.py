@@ -33,8 +33,9 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from .leaves import float_field
 from .errors import ParameterError, check_nonnegative, check_positive, check_range, is_concrete
+from .leaves import float_field
+
 
 def _sqrt_nonneg(u):
     """sqrt(max(u, 0)) with a finite (zero) derivative at u = 0 ("double where")."""

@@ -3,14 +3,12 @@
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import numpy as np
 import pytest
+from helpers import example_model, flat_runway, set_leaf, smooth_model
 
 import jaxtaxi as jt
 from jaxtaxi.simulate import TRACE_COUNTS, solve
 from jaxtaxi.sweep import batched_solve
-
-from helpers import G, example_model, flat_runway, set_leaf, smooth_model
 
 SPEEDS = jnp.linspace(10.0, 24.0, 8)
 DURATION = 0.25

@@ -10,8 +10,8 @@ from matplotlib.figure import Figure
 from jaxtaxi.comfort.check import check_comfort
 from jaxtaxi.comfort.command import comfort_for_demo, load_input, register, run
 from jaxtaxi.comfort.plots import plot_ansi_chart, plot_margins
-from jaxtaxi.plots import spectrogram, time_history
 from jaxtaxi.comfort.record import STANDARD_GRAVITY, make_record
+from jaxtaxi.plots import spectrogram, time_history
 
 FS = 256.0
 

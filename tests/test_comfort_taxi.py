@@ -6,13 +6,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 import scipy.stats
+from helpers import flat_runway, set_leaf, smooth_model
 
 import jaxtaxi as jt
 from jaxtaxi.comfort import check_comfort
 from jaxtaxi.comfort.surrogate import comfort_cost, make_surrogate
 from jaxtaxi.simulate import output_times, solve
-
-from helpers import flat_runway, set_leaf, smooth_model
 
 
 @pytest.mark.slow

@@ -1,7 +1,6 @@
 """Airframe modal equations (paper eqs. 1-3): closed-form harmonic response and expm."""
 
 import diffrax
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest

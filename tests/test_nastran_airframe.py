@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
+from helpers import flat_runway
 
 import jaxtaxi as jt
 from jaxtaxi.config import example_case_path, load_case
 from jaxtaxi.nastran.airframe import write_modes_toml
-
-from helpers import flat_runway
 
 
 @pytest.fixture(scope="module")

@@ -111,8 +111,9 @@ def test_coordinate_frames_and_grdset_leave_physics_invariant(tmp_path):
     model = normal_modes(read_fe_model(write(tmp_path, cards, "b.bdf", case="SPC = 1\n")), n_modes=6)
     np.testing.assert_allclose(model.eigenvalues, base.eigenvalues, rtol=1e-9)
     # the basic-frame tip motion of each mode is the rotated image of the original one
-    from jaxtaxi.nastran.coords import resolve_coords
     from pyNastran.bdf.bdf import BDF
+
+    from jaxtaxi.nastran.coords import resolve_coords
 
     deck = BDF(debug=None)
     for card in frames[:2]:

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from jaxtaxi.cli import main
 from jaxtaxi import profiles as P
+from jaxtaxi.cli import main
 
 
 def _run(capsys, *argv):

@@ -5,13 +5,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from helpers import smooth_model, tire
 from scipy.signal import welch
 
 import jaxtaxi as jt
 from jaxtaxi import profiles as P
 from jaxtaxi.tire import contact_force, spring_deflections
-
-from helpers import smooth_model, tire
 
 SPEED, DURATION, RATE = 10.0, 6.0, 256.0
 GRID = dict(start=-30.0, spacing=0.125, n=1281)  # -30 .. 130 m, both runs

@@ -6,6 +6,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from helpers import strut
 
 from jaxtaxi import ParameterError
 from jaxtaxi.strut import (
@@ -18,8 +19,6 @@ from jaxtaxi.strut import (
     stroke_at_pneumatic_force,
     strut_force,
 )
-
-from helpers import strut
 
 
 def test_eq4_polytropic_law_by_hand():

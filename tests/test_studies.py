@@ -1,6 +1,5 @@
 """Every study script runs end to end in smoke mode."""
 
-import os
 import runpy
 from pathlib import Path
 

@@ -8,14 +8,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from helpers import G, example_model, flat_runway, set_leaf, smooth_model
 
 import jaxtaxi as jt
+from jaxtaxi.linear import ground_modes
 from jaxtaxi.model import evaluate, mechanical_energy
 from jaxtaxi.simulate import _equilibrium_jit, _segment_jit
-from jaxtaxi.linear import ground_modes
 from jaxtaxi.sweep import sweep_speeds
-
-from helpers import G, example_model, flat_runway, set_leaf, smooth_model
 
 
 def test_smooth_taxi_from_equilibrium_has_no_transient():

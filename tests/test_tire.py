@@ -7,12 +7,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from helpers import tire
 
 from jaxtaxi import ParameterError
 from jaxtaxi.runway import Runway
 from jaxtaxi.tire import contact_force, free_radius, unbalance_force
-
-from helpers import tire
 
 FLAT = Runway.flat(length=200.0, start=-100.0)
 

@@ -17,7 +17,6 @@ from jaxtaxi.comfort.rainflow_count import count_cycles
 from jaxtaxi.comfort.record import Record, make_record
 from jaxtaxi.comfort.report import BandResult, ComfortReport
 
-
 #: Fewest samples per period of a band's upper edge before its signal is resampled for counting.
 SAMPLES_PER_PERIOD = 16
 

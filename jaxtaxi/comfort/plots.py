@@ -1,7 +1,6 @@
 """Paper-style comfort figures (matplotlib, no pyplot state, Agg-safe). Each returns a Figure."""
 
 import numpy as np
-import scipy.signal
 from matplotlib.figure import Figure
 
 from jaxtaxi.comfort.ansi import BOUNDARIES, load_az_table

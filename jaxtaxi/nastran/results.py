@@ -84,8 +84,8 @@ def _numpy_in1d():
 
 def _op2_reader():
     with _numpy_in1d():
-        from pyNastran.op2.op2 import read_op2
         from cpylog import SimpleLogger  # pyNastran's logger package
+        from pyNastran.op2.op2 import read_op2
     return read_op2, SimpleLogger
 
 
