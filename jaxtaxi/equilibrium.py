@@ -48,19 +48,20 @@ def static_strut_loads(model: TaxiModel):
 def _tire_height(model: TaxiModel, runway: Runway, maneuver: Maneuver, loads):
     """Axle heights [m] at which each gear's tires carry ``loads`` [N] at rest (bisection)."""
     att = jnp.asarray(model.attachment_indices)
-    station_x = model.airframe.station_xyz[att, 0]
+    station_xyz = model.airframe.station_xyz[att]
     x0 = maneuver.distance(0.0)
 
-    def one(gear, x_st, load):
-        x_axle = x0 + x_st
-        ground = runway.elevation_at(x_axle)
+    def one(gear, st, load):
+        x_axle = x0 + st[0]
+        ground = jnp.max(jax.vmap(lambda dy: runway.elevation_at(x_axle, st[1] + dy))(gear.wheel_offsets))
 
         def gear_force(z):
-            def wheel(tire):
-                delta = spring_deflections(tire, x_axle, z, x0 / tire.rolling_radius, runway.elevation_at)
+            def wheel(tire, offset):
+                at = lambda x: runway.elevation_at(x, st[1] + offset)  # noqa: E731
+                delta = spring_deflections(tire, x_axle, z, x0 / tire.rolling_radius, at)
                 return spring_stiffness_force(tire, delta)
 
-            return jnp.sum(jax.vmap(wheel)(gear.tires))
+            return jnp.sum(jax.vmap(wheel)(gear.tires, gear.wheel_offsets))
 
         def bisect(_, bracket):
             lo, hi = bracket
@@ -73,7 +74,7 @@ def _tire_height(model: TaxiModel, runway: Runway, maneuver: Maneuver, loads):
         lo, hi = jax.lax.fori_loop(0, _BISECTION_ITERATIONS, bisect, (lo, hi))
         return 0.5 * (lo + hi)
 
-    return jax.vmap(one)(model.gears, station_x, loads)
+    return jax.vmap(one)(model.gears, station_xyz, loads)
 
 
 def initial_guess(model: TaxiModel, runway: Runway, maneuver: Maneuver) -> TaxiState:

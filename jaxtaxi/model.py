@@ -112,7 +112,7 @@ class GearResponse(eqx.Module):
     tire_force_z: Array
 
 
-def _gear(gear: Gear, u_att, v_att, station_x, axle, axle_rate, distance, speed, accel, gravity, runway):
+def _gear(gear: Gear, u_att, v_att, station_x, station_y, axle, axle_rate, distance, speed, accel, gravity, runway):
     """Accelerations of one axle and the forces it puts on the airframe."""
     axle_z, axle_x = axle
     axle_z_rate, axle_x_rate = axle_rate
@@ -128,15 +128,14 @@ def _gear(gear: Gear, u_att, v_att, station_x, axle, axle_rate, distance, speed,
     rolled_rate = speed + axle_x_rate
     x_axle = distance + station_x + axle_x
 
-    def wheel(tire):
+    def wheel(tire, offset):
         angle, spin = rolled / tire.rolling_radius, rolled_rate / tire.rolling_radius
-        fx, fz, _ = contact_force(
-            tire, (x_axle, axle_z), (rolled_rate, axle_z_rate), angle, spin, runway.elevation_at
-        )
+        ground = lambda x: runway.elevation_at(x, station_y + offset)  # noqa: E731
+        fx, fz, _ = contact_force(tire, (x_axle, axle_z), (rolled_rate, axle_z_rate), angle, spin, ground)
         ux, uz = unbalance_force(tire, angle, spin, accel / tire.rolling_radius)
         return fx + ux, fz + uz
 
-    fx, fz = jax.vmap(wheel)(gear.tires)
+    fx, fz = jax.vmap(wheel)(gear.tires, gear.wheel_offsets)
     z_acc = (jnp.sum(fz) - f_strut) / gear.axle_mass - gravity
     x_acc = (jnp.sum(fx) - f_leg) / gear.axle_mass - accel
     response = GearResponse(stroke, stroke_rate, f_strut, f_gas, f_hyd, deflection, f_leg, fx, fz)
@@ -157,16 +156,17 @@ def evaluate(t, state: TaxiState, model: TaxiModel, runway: Runway, maneuver: Ma
     phi_att = shapes[att][:, (0, 2), :]  # (n_gears, 2 [x, z], n_modes)
     u_att = phi_att @ state.q
     v_att = phi_att @ state.q_rate
-    station_x = af.station_xyz[att, 0]
+    station_x, station_y = af.station_xyz[att, 0], af.station_xyz[att, 1]
 
     distance, speed, accel = maneuver.distance(t), maneuver.speed(t), maneuver.acceleration
     z_acc, x_acc, gears = jax.vmap(
-        _gear, in_axes=(0, 0, 0, 0, 0, 0, None, None, None, None, None)
+        _gear, in_axes=(0, 0, 0, 0, 0, 0, 0, None, None, None, None, None)
     )(
         model.gears,
         u_att,
         v_att,
         station_x,
+        station_y,
         (state.axle_z, state.axle_x),
         (state.axle_z_rate, state.axle_x_rate),
         distance,
@@ -242,10 +242,10 @@ def mechanical_energy(t, state: TaxiState, model: TaxiModel, runway: Runway, man
     phi_att = af.shapes()[jnp.asarray(model.attachment_indices)][:, (0, 2), :]
     u_att = phi_att @ state.q
     distance = maneuver.distance(t)
-    station_x = af.station_xyz[jnp.asarray(model.attachment_indices), 0]
+    station_xyz = af.station_xyz[jnp.asarray(model.attachment_indices)]
     g = model.gravity
 
-    def gear_energy(gear, u, x_st, axle_z, axle_z_rate, axle_x, axle_x_rate):
+    def gear_energy(gear, u, st, axle_z, axle_z_rate, axle_x, axle_x_rate):
         stroke = axle_z - gear.reference_radius - u[1]
         kinetic = 0.5 * gear.axle_mass * (axle_z_rate**2 + axle_x_rate**2)
         potential = (
@@ -254,15 +254,16 @@ def mechanical_energy(t, state: TaxiState, model: TaxiModel, runway: Runway, man
             + gear.axle_mass * g * axle_z
         )
 
-        def wheel(tire):
+        def wheel(tire, offset):
             angle = (distance + axle_x) / tire.rolling_radius
-            delta = spring_deflections(tire, distance + x_st + axle_x, axle_z, angle, runway.elevation_at)
+            ground = lambda x: runway.elevation_at(x, st[1] + offset)  # noqa: E731
+            delta = spring_deflections(tire, distance + st[0] + axle_x, axle_z, angle, ground)
             return spring_energy(tire, delta)
 
-        return kinetic + potential + jnp.sum(jax.vmap(wheel)(gear.tires))
+        return kinetic + potential + jnp.sum(jax.vmap(wheel)(gear.tires, gear.wheel_offsets))
 
     gears = jax.vmap(gear_energy)(
-        model.gears, u_att, station_x, state.axle_z, state.axle_z_rate, state.axle_x, state.axle_x_rate
+        model.gears, u_att, station_xyz, state.axle_z, state.axle_z_rate, state.axle_x, state.axle_x_rate
     )
     modal = 0.5 * jnp.sum(state.q_rate**2) + 0.5 * jnp.sum(omega**2 * state.q**2)
     gravity = af.mass * g * af.cg_height(state.q)

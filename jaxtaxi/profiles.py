@@ -82,6 +82,15 @@ class Profile:
     right: Runway | None = None
     source: str = ""
 
+    def runway(self, track_offsets=None) -> Runway:
+        """The `Runway` to simulate on: the single track, or both tracks at lateral positions
+        ``track_offsets`` = (y_left, y_right) [m] (required when there is a right track)."""
+        if self.right is None:
+            return self.track
+        if track_offsets is None:
+            raise ParameterError("track_offsets", None, "(y_left, y_right) [m] for a two-track profile")
+        return Runway.two_tracks(self.track, self.right, track_offsets)
+
 
 _HEADER = re.compile(r"^\s*([A-Za-z_ ]+?)\s*[\[(]\s*([A-Za-z]+)\s*[\])]\s*$")
 

@@ -1,7 +1,10 @@
 """Runway elevation profile h(X) on a uniform distance grid, with C1 cubic interpolation.
 
 X is the distance along the runway [m] (the direction of travel), h the elevation [m], up
-positive. Between grid points the profile is a Catmull-Rom cubic (C1, exact for quadratics),
+positive. A runway has one track (the same profile under every wheel) or two, a left and a
+right track at lateral positions y_left < y_right [m] (body y, starboard positive): a wheel at
+lateral position y then sees the linear blend of the two, and a wheel outside the tracks is an
+error (`simulate` checks it). Between grid points the profile is a Catmull-Rom cubic (C1, exact for quadratics),
 evaluated by index arithmetic so a look-up costs a handful of flops and no search. The
 profile is defined on [start, end] only: `simulate` refuses a run whose wheels would leave
 it, so nothing is ever extrapolated.
@@ -14,16 +17,20 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
-from .errors import ParameterError, check_positive, check_range
-from .leaves import float_field
+from .errors import ParameterError, check_positive, check_range, is_concrete
+from .leaves import as_float, float_field
 
 
 class Runway(eqx.Module):
-    """Elevation samples ``elevation[i]`` [m] at X = start + i*spacing [m]."""
+    """Elevation samples ``elevation[i]`` [m] at X = start + i*spacing [m] (the left track
+    when ``right_elevation`` is given, on the same grid, with ``track_offsets`` = (y_left,
+    y_right) [m])."""
 
     start: Float[Array, ""] = float_field()
     spacing: Float[Array, ""] = float_field()
     elevation: Float[Array, " n_points"] = float_field()
+    right_elevation: Float[Array, " n_points"] | None = eqx.field(default=None, converter=lambda v: v if v is None else as_float(v))
+    track_offsets: Float[Array, " 2"] | None = eqx.field(default=None, converter=lambda v: v if v is None else as_float(v))
 
     def __check_init__(self):
         check_positive("spacing", self.spacing)
@@ -31,11 +38,30 @@ class Runway(eqx.Module):
         check_range("elevation", self.elevation)
         if self.elevation.ndim != 1 or self.elevation.shape[0] < 2:
             raise ParameterError("elevation.shape", self.elevation.shape, "(n,) with n >= 2")
+        if (self.right_elevation is None) != (self.track_offsets is None):
+            raise ParameterError("right_elevation/track_offsets", "one of them", "both given (two tracks) or neither")
+        if self.right_elevation is not None:
+            check_range("right_elevation", self.right_elevation)
+            if self.right_elevation.shape != self.elevation.shape:
+                raise ParameterError("right_elevation.shape", self.right_elevation.shape, f"{self.elevation.shape} (the left track's grid)")
+            check_range("track_offsets", self.track_offsets)
+            if self.track_offsets.shape != (2,) or (is_concrete(self.track_offsets) and not float(self.track_offsets[0]) < float(self.track_offsets[1])):
+                raise ParameterError("track_offsets", self.track_offsets, "(y_left, y_right) [m] with y_left < y_right")
 
     @property
     def end(self) -> Float[Array, ""]:
         """Distance of the last sample [m]."""
         return self.start + self.spacing * (self.elevation.shape[0] - 1)
+
+    @classmethod
+    def two_tracks(cls, left: Runway, right: Runway, track_offsets) -> Runway:
+        """A runway with a ``left`` and a ``right`` track (same grid) at lateral positions
+        ``track_offsets`` = (y_left, y_right) [m], body y (starboard positive)."""
+        same = np.allclose([float(left.start), float(left.spacing)], [float(right.start), float(right.spacing)], rtol=1e-12, atol=0)
+        if not same or left.elevation.shape != right.elevation.shape:
+            raise ParameterError("right", (float(right.start), float(right.spacing), right.elevation.shape),
+                                 f"the left track's grid ({float(left.start)}, {float(left.spacing)}, {left.elevation.shape})")
+        return cls(left.start, left.spacing, left.elevation, right.elevation, track_offsets)
 
     @classmethod
     def flat(cls, length: float, start: float = -50.0) -> Runway:
@@ -60,20 +86,28 @@ class Runway(eqx.Module):
             raise ParameterError("distance spacing", (step.min(), step.max()), "uniform (equal steps)")
         return cls(start=distance[0], spacing=step.mean(), elevation=elevation)
 
-    def elevation_at(self, x):
-        """Elevation h(x) [m] by Catmull-Rom interpolation (any array shape)."""
-        n = self.elevation.shape[0]
-        u = (x - self.start) / self.spacing
-        i = jnp.clip(jnp.floor(u), 0, n - 2)
-        t = u - i
-        i = i.astype(jnp.int32)
-        p0 = self.elevation[jnp.clip(i - 1, 0, n - 1)]
-        p1 = self.elevation[i]
-        p2 = self.elevation[i + 1]
-        p3 = self.elevation[jnp.clip(i + 2, 0, n - 1)]
-        # one-sided end tangents: the stencil mirrors the end slope instead of flattening it
-        p0 = jnp.where(i == 0, 2 * p1 - p2, p0)
-        p3 = jnp.where(i == n - 2, 2 * p2 - p1, p3)
-        return p1 + 0.5 * t * (
-            (p2 - p0) + t * ((2 * p0 - 5 * p1 + 4 * p2 - p3) + t * (3 * (p1 - p2) + p3 - p0))
-        )
+    def elevation_at(self, x, y=None):
+        """Elevation h(x) [m] (any array shape); on a two-track runway, at lateral position
+        ``y`` [m] (blended linearly between the tracks)."""
+        left = _catmull_rom(self.start, self.spacing, self.elevation, x)
+        if self.right_elevation is None:
+            return left
+        right = _catmull_rom(self.start, self.spacing, self.right_elevation, x)
+        w = (y - self.track_offsets[0]) / (self.track_offsets[1] - self.track_offsets[0])
+        return left + w * (right - left)
+
+
+def _catmull_rom(start, spacing, elevation, x):
+    n = elevation.shape[0]
+    u = (x - start) / spacing
+    i = jnp.clip(jnp.floor(u), 0, n - 2)
+    t = u - i
+    i = i.astype(jnp.int32)
+    p0 = elevation[jnp.clip(i - 1, 0, n - 1)]
+    p1 = elevation[i]
+    p2 = elevation[i + 1]
+    p3 = elevation[jnp.clip(i + 2, 0, n - 1)]
+    # one-sided end tangents: the stencil mirrors the end slope instead of flattening it
+    p0 = jnp.where(i == 0, 2 * p1 - p2, p0)
+    p3 = jnp.where(i == n - 2, 2 * p2 - p1, p3)
+    return p1 + 0.5 * t * ((p2 - p0) + t * ((2 * p0 - 5 * p1 + 4 * p2 - p3) + t * (3 * (p1 - p2) + p3 - p0)))

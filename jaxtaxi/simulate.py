@@ -188,6 +188,16 @@ def check_run(model: TaxiModel, runway: Runway, maneuver: Maneuver, output_rate:
     check_float64()
     if not output_rate >= MIN_OUTPUT_RATE:
         raise ParameterError("output_rate", output_rate, f"[{MIN_OUTPUT_RATE:g}, inf) Hz")
+    if runway.right_elevation is not None:
+        xyz = np.asarray(model.airframe.station_xyz)[list(model.attachment_indices)]
+        wheel_y = xyz[:, 1:2] + np.asarray(model.gears.wheel_offsets)
+        y_left, y_right = (float(v) for v in runway.track_offsets)
+        if wheel_y.min() < y_left - 1e-12 or wheel_y.max() > y_right + 1e-12:
+            raise ParameterError(
+                "runway.track_offsets",
+                [y_left, y_right],
+                f"tracks spanning every wheel's lateral position [{wheel_y.min():.3f}, {wheel_y.max():.3f}] m",
+            )
     first, last = required_runway(model, maneuver)
     have = (float(runway.start), float(runway.end))
     if first < have[0] or last > have[1]:
