@@ -66,9 +66,9 @@ class Response(eqx.Module):
     output ``channels`` (dict name -> array with a leading time axis; see `model.CHANNELS`).
     ``pilot_az`` [m/s^2] is always present."""
 
-    time: jax.Array
-    speed: jax.Array
-    distance: jax.Array
+    time: np.ndarray
+    speed: np.ndarray
+    distance: np.ndarray
     channels: dict
 
     @property
