@@ -5,9 +5,9 @@ Prints, on the example aircraft (gbj18.toml) with the fit solver (Tsit5 at 1/204
 - forward: one run (``--duration`` s ramp 14 -> 22 m/s on a level runway), band features;
 - reverse: one `jax.grad` of a scalar spectral loss through that run w.r.t. the damping ratios,
   and its ratio to the forward run (issue target <= 3);
-- forward mode: whether ``jax.jacfwd`` goes through the solve (the checkpointed adjoint has no
-  forward rule), and the cost of the batched forward-difference Jacobian that
-  Levenberg-Marquardt uses instead (n + 1 runs in one vmapped call), as a ratio to one run;
+- forward mode: ``jax.jacfwd`` of the band-energy residuals through the solve with
+  `SolverOptions(adjoint="forward")`, and the batched forward-difference Jacobian that
+  Levenberg-Marquardt uses (n + 1 runs in one vmapped call), each as a ratio to one run;
 - ``--methods``: Levenberg-Marquardt, L-BFGS and Adam on one damping fit of the small test
   aircraft (wall time, iterations, final loss), to choose the default;
 - ``--fit``: a whole damping fit on the example aircraft (32 s record, ISO 8608 class A
@@ -34,6 +34,7 @@ from jaxtaxi.fit.damping import damping_groups, fit_damping, rough_runways, set_
 from jaxtaxi.fit.runs import FIT_SOLVER, RunSet, simulate_runs  # noqa: E402
 from jaxtaxi.fit.spectra import band_energies, make_features  # noqa: E402
 from jaxtaxi.fit.synthetic import synthetic_record  # noqa: E402
+from jaxtaxi.integrate import SolverOptions  # noqa: E402
 from jaxtaxi.params import ParameterSet  # noqa: E402
 
 
@@ -55,18 +56,21 @@ def gradient_costs(duration):
     runs = RunSet.build(model, [(14.0, 22.0)], [runway], duration=duration, lead_in=2.0)
     feats = make_features(runs.n_samples, 256.0, window=4.0)
 
-    def loss(theta):
+    forward_runs = RunSet.build(model, [(14.0, 22.0)], [runway], duration=duration, lead_in=2.0,
+                                solver=SolverOptions(max_step=FIT_SOLVER.max_step, adjoint="forward"))
+
+    def residuals(theta, runs=runs):
         out, _ = simulate_runs(params.apply(model, theta), runs)
-        return jnp.sum(jnp.log(band_energies(feats, out["pilot_az"][0])) ** 2)
+        return jnp.log(band_energies(feats, out["pilot_az"][0])).ravel()
+
+    def loss(theta):
+        return jnp.sum(residuals(theta) ** 2)
 
     theta = params.initial_theta(model)
     t_fwd, _ = timed(jax.jit(loss), theta)
-    t_rev, _ = timed(jax.jit(jax.grad(loss)), theta)
-    try:
-        jax.jit(jax.jacfwd(loss))(theta)
-        fwd_mode = "runs"
-    except TypeError as err:
-        fwd_mode = f"not available ({str(err).splitlines()[0][:70]})"
+    t_rev, grad = timed(jax.jit(jax.grad(loss)), theta)
+    t_jac, jac = timed(jax.jit(jax.jacfwd(lambda th: residuals(th, forward_runs))), theta)
+    agree = float(jnp.max(jnp.abs(2 * jac.T @ residuals(theta) - grad)) / jnp.max(jnp.abs(grad)))
     batch = jax.jit(jax.vmap(loss))
     points = theta[None, :] + 1e-5 * jnp.vstack([jnp.zeros(theta.size), jnp.eye(theta.size)])
     t_fd, _ = timed(batch, points)
@@ -75,7 +79,8 @@ def gradient_costs(duration):
           f"{n} damping parameters, jax {jax.__version__} on {jax.devices()[0].platform}")
     print(f"  forward run + features          {t_fwd:8.2f} s")
     print(f"  reverse-mode gradient           {t_rev:8.2f} s   ratio {t_rev / t_fwd:5.2f} x forward (target <= 3)")
-    print(f"  jax.jacfwd through the solve    {fwd_mode}")
+    print(f"  forward-mode Jacobian (jacfwd)  {t_jac:8.2f} s   ratio {t_jac / t_fwd:5.2f} x forward "
+          f"({n} tangents; its gradient equals the reverse one within {agree:.1e})")
     print(f"  forward-difference Jacobian     {t_fd:8.2f} s   ratio {t_fd / t_fwd:5.2f} x forward ({n + 1} runs, one vmapped call)")
 
 

@@ -12,7 +12,7 @@ import pytest
 from jaxtaxi.comfort import band_rms, make_surrogate
 from jaxtaxi.errors import ParameterError
 from jaxtaxi.fit.identify import identifiability
-from jaxtaxi.fit.optimize import least_squares, minimize
+from jaxtaxi.fit.optimize import SplitResiduals, least_squares, minimize
 from jaxtaxi.fit.spectra import band_energies, effective_lines, fine_bin_weights, make_features
 from jaxtaxi.params import Parameter
 
@@ -140,3 +140,34 @@ def test_levenberg_marquardt_rejects_a_failing_trial_and_stops_after_repeated_fa
     with pytest.raises(ParameterError):
         minimize(lambda x: jnp.sum(x**2), jnp.zeros(1), method="newton")
     assert jax.numpy.isfinite(res.loss)
+
+
+def test_split_residuals_difference_only_the_simulated_coordinates_and_give_the_same_fit():
+    # r = (A exp(-k t) + c - y) / sigma: (log A, log k) drive the "simulation", c only the
+    # cheap combining step, whose Jacobian column must be exact (1/sigma) and cost no run
+    t = np.linspace(0.0, 4.0, 60)
+    sigma = 0.02
+    y = jnp.asarray(2.0 * np.exp(-0.8 * t) + 0.3 + sigma * np.random.default_rng(3).standard_normal(t.size))
+    batch_sizes = []
+
+    def simulate(theta_s):
+        return jnp.exp(theta_s[0]) * jnp.exp(-jnp.exp(theta_s[1]) * t), jnp.array(True)
+
+    def counting(theta_s):
+        batch_sizes.append(theta_s.shape)
+        return simulate(theta_s)
+
+    def combine(curve, theta_c):
+        return (curve + theta_c[0] - y) / sigma
+
+    split = SplitResiduals(counting, combine, 2)
+    plain = lambda theta: split(theta)  # noqa: E731
+    res_split = least_squares(split, np.zeros(3), max_iter=50)
+    res_plain = least_squares(plain, np.zeros(3), max_iter=50)
+    assert res_split.converged and res_plain.converged
+    np.testing.assert_allclose(res_split.theta, res_plain.theta, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(res_split.jacobian[:, 2], 1.0 / sigma, rtol=1e-12)
+    np.testing.assert_allclose(res_split.jacobian[:, :2], res_plain.jacobian[:, :2], rtol=1e-6, atol=1e-6)
+    # traced once under vmap over the 2 + 1 points of the simulated coordinates (the plain run
+    # traces it on 3 + 1 points)
+    assert (2,) in batch_sizes

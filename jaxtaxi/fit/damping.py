@@ -38,7 +38,7 @@ from ..params import Parameter, ParameterSet, put, select
 from ..runway import Runway
 from .identify import Identifiability, ParameterReport, identifiability
 from .losses import log_energy_residuals, mean_band_energies
-from .optimize import OptimizeResult, least_squares, minimize
+from .optimize import OptimizeResult, SplitResiduals, least_squares, minimize
 from .runs import DEFAULT_LEAD_IN, FIT_SOLVER, RunSet, simulate_runs
 from .spectra import band_energies, effective_lines, make_features
 
@@ -245,15 +245,19 @@ class DampingProblem(eqx.Module):
     sigma: jax.Array
     floor: float = eqx.field(static=True)
 
-    def residuals(self, theta):
+    def simulate(self, theta_damping):
+        """Damping coordinates -> (mean band energies (n_windows, n_bands), ok)."""
+        out, ok = simulate_runs(self.params.apply(self.model, theta_damping), self.runs)
+        return mean_band_energies(self.features, out["pilot_az"]), jnp.all(ok)
+
+    def combine(self, energies, theta_noise):
+        """Band energies and (log noise variance,) -> weighted residuals (m,)."""
+        return log_energy_residuals(energies, self.target_log, self.sigma, jnp.exp(theta_noise[0]),
+                                    self.features.white_noise, self.floor)
+
+    def residuals(self) -> SplitResiduals:
         """theta = (damping coordinates..., log noise variance) -> (residuals (m,), ok)."""
-        n = len(self.params.parameters)
-        model = self.params.apply(self.model, theta[:n])
-        out, ok = simulate_runs(model, self.runs)
-        energies = mean_band_energies(self.features, out["pilot_az"])
-        r = log_energy_residuals(energies, self.target_log, self.sigma, jnp.exp(theta[n]),
-                                 self.features.white_noise, self.floor)
-        return r, jnp.all(ok)
+        return SplitResiduals(self.simulate, self.combine, len(self.params.parameters))
 
 
 def fit_damping(
@@ -320,7 +324,7 @@ def fit_damping(
         theta = np.asarray(theta)
         return np.append(np.asarray(params.values(jnp.asarray(theta[:-1]))), math.exp(theta[-1]))
 
-    residuals = lambda th: problem.residuals(th)  # noqa: E731  (a plain function for jit)
+    residuals = problem.residuals()
     if method == "lm":
         result = least_squares(residuals, theta0, max_iter=max_iter, names=names, to_values=to_values,
                                progress=progress)

@@ -7,10 +7,15 @@ history that can be written and plotted.
   Nielsen's damping update. The Jacobian comes from one batched call that evaluates the trial
   point and its n forward-difference neighbours together (`jax.vmap` over n + 1 parameter
   vectors), so an accepted step brings the next Jacobian with it: one batched call per
-  iteration. (Forward differences, not ``jax.jacfwd``: the solver's checkpointed reverse-mode
-  adjoint has no forward-mode rule. With a step of 1e-5 in theta the differences of the
-  deterministic fixed-step solve agree with reverse-mode rows to about 1e-4 relative, far
-  below what a damping fit resolves; see the tests.)
+  iteration. Forward differences because they are the cheapest Jacobian of a simulation with a
+  few parameters on a CPU: the n + 1 vmapped runs cost less than ``jax.jacfwd`` with
+  `SolverOptions(adjoint="forward")` (whose tangents of the tire contact cost about as much as
+  the run itself each) and far less than n reverse-mode passes (`benchmarks/bench_fit.py`);
+  with a step of 1e-5 in theta the differences of the deterministic fixed-step solve agree with
+  reverse-mode rows to about 1e-4 relative, far below what a damping fit resolves (see the
+  tests). A `SplitResiduals` problem names the coordinates that only a cheap final step sees
+  (e.g. a measurement-noise level): their columns are exact (``jax.jacfwd`` of that step) and
+  cost no simulation.
 
 Every loop is deterministic, stops on the relative loss change, the gradient norm or an
 iteration cap, and never returns a NaN silently: a non-finite loss or gradient stops the loop
@@ -140,6 +145,63 @@ def _identity(theta):
     return theta
 
 
+@dataclasses.dataclass(frozen=True)
+class SplitResiduals:
+    """A residual function in two parts, so that only the coordinates that drive the expensive
+    part are differenced: r(theta) = ``combine(simulate(theta[:n_simulated]), theta[n_simulated:])``.
+
+    **Arguments:**
+
+    - ``simulate``: ``theta_s (n_simulated,) -> (outputs, ok)`` (pure, vmappable; ``outputs``
+      any PyTree of arrays, ``ok`` a boolean scalar saying the simulation succeeded).
+    - ``combine``: ``(outputs, theta_c) -> r (m,)`` (pure, cheap, differentiable in ``theta_c``).
+    - ``n_simulated``: how many leading coordinates ``simulate`` takes.
+    """
+
+    simulate: Callable
+    combine: Callable
+    n_simulated: int
+
+    def __call__(self, theta):
+        """``theta (n,) -> (r (m,), ok)``, the plain residual function."""
+        out, ok = self.simulate(theta[: self.n_simulated])
+        return self.combine(out, theta[self.n_simulated :]), ok
+
+
+def _forward_difference_jacobian(residuals, n: int, fd_step: float):
+    """``point (n,) -> (r (m,), J (m, n), ok, ok_jacobian)`` (numpy), from one batched call of
+    the point and its forward-difference neighbours (exact columns for the coordinates a
+    `SplitResiduals` does not simulate)."""
+    if isinstance(residuals, SplitResiduals):
+        n_sim = int(residuals.n_simulated)
+        offsets = np.vstack([np.zeros(n_sim), fd_step * np.eye(n_sim)])
+
+        @eqx.filter_jit
+        def batch(point):
+            out, ok = jax.vmap(residuals.simulate)(point[None, :n_sim] + offsets)
+            rest = point[n_sim:]
+            r = jax.vmap(residuals.combine, in_axes=(0, None))(out, rest)
+            exact = jax.jacfwd(residuals.combine, argnums=1)(jax.tree.map(lambda a: a[0], out), rest)
+            return r, ok, exact
+    else:
+        offsets = np.vstack([np.zeros(n), fd_step * np.eye(n)])
+
+        @eqx.filter_jit
+        def batch(point):
+            r, ok = jax.vmap(residuals)(point[None, :] + offsets)
+            return r, ok, jnp.zeros((r.shape[1], 0))
+
+    def evaluate(point):
+        r, ok, exact = (np.asarray(x) for x in batch(jnp.asarray(point)))
+        base = r[0]
+        good = bool(ok[0]) and bool(np.all(np.isfinite(base)))
+        jac = np.hstack([((r[1:] - base[None, :]) / fd_step).T, exact])
+        good_jac = bool(np.all(ok)) and bool(np.all(np.isfinite(jac)))
+        return base, jac, good, good_jac
+
+    return evaluate
+
+
 def _relative_change(old: float, new: float) -> float:
     return abs(old - new) / max(abs(old), abs(new), 1e-300)
 
@@ -248,8 +310,8 @@ def least_squares(
     **Arguments:**
 
     - ``residuals``: ``theta (n,) -> (r (m,), ok)`` (pure; ``ok`` a boolean scalar saying the
-      simulation behind it succeeded). It is evaluated through ``jax.vmap`` on n + 1 points at
-      once.
+      simulation behind it succeeded), evaluated through ``jax.vmap`` on n + 1 points at once;
+      or a `SplitResiduals`, whose simulation is evaluated on n_simulated + 1 points.
     - ``theta0``: start (n,).
     - ``max_iter``: cap on accepted plus rejected steps; ``rtol``: stop when an accepted step
       changes the loss by less than this fraction; ``gtol``: on the gradient 2-norm |J^T r|;
@@ -262,18 +324,7 @@ def least_squares(
     n = theta.size
     names = tuple(names) if names is not None else tuple(f"theta[{k}]" for k in range(n))
     history = History(names)
-    batch = eqx.filter_jit(jax.vmap(residuals))
-    offsets = np.vstack([np.zeros(n), fd_step * np.eye(n)])
-
-    def evaluate(point):
-        r, ok = batch(jnp.asarray(point[None, :] + offsets))
-        r, ok = np.asarray(r), np.asarray(ok)
-        base = r[0]
-        good = bool(ok[0]) and bool(np.all(np.isfinite(base)))
-        jac = ((r[1:] - base[None, :]) / fd_step).T
-        good_jac = bool(np.all(ok)) and bool(np.all(np.isfinite(jac)))
-        return base, jac, good, good_jac
-
+    evaluate = _forward_difference_jacobian(residuals, n, fd_step)
     start = time.perf_counter()
     r, jac, good, good_jac = evaluate(theta)
     if not (good and good_jac):
