@@ -58,11 +58,12 @@ class SolverOptions(eqx.Module):
       default; their results move at the tolerance level with round-off, e.g. with the
       composition of a vmapped batch).
     - ``max_steps``: step budget of an adaptive solve.
-    - ``adjoint``: how `jaxtaxi.solve` is differentiated: ``"reverse"`` (default; diffrax
-      `RecursiveCheckpointAdjoint`, for `jax.grad`) or ``"forward"`` (diffrax `ForwardMode`,
-      for `jax.jvp` / `jax.jacfwd`, cheaper when there are few parameters).
-    - ``checkpoints``: reverse-mode checkpoints; ``None`` (default) keeps every step of a fixed
-      solve (memory ~ steps x state, tens of MB for a 30 s run) and 4096 for an adaptive one.
+    - ``adjoint``, ``checkpoints``: how an adaptive solve is differentiated: ``"reverse"``
+      (default; diffrax `RecursiveCheckpointAdjoint` with ``checkpoints``, default 4096, for
+      `jax.grad`) or ``"forward"`` (diffrax `ForwardMode`, for `jax.jvp` / `jax.jacfwd`). A
+      fixed-step solve ignores both: its steps are a `jax.lax.scan` that JAX differentiates in
+      either mode (reverse mode keeps the state at every output sample, a few MB for a 30 s
+      run, and recomputes one output interval at a time).
 
     `SolverOptions.accurate()` is the verification preset (fixed 1/4096 s).
     """
@@ -99,11 +100,11 @@ class SolverOptions(eqx.Module):
         single run, not for sweeps or gradients, see the class docstring)."""
         return cls(**{"method": "adaptive", "rtol": rtol, "atol": atol, **changes})
 
-    def _adjoint(self, max_steps: int):
+    def _adjoint(self):
+        """The diffrax adjoint of an adaptive solve."""
         if self.adjoint == "forward":
             return diffrax.ForwardMode()
-        default = max_steps if self.method == "fixed" else min(max_steps, 4096)
-        return diffrax.RecursiveCheckpointAdjoint(checkpoints=self.checkpoints or default)
+        return diffrax.RecursiveCheckpointAdjoint(checkpoints=self.checkpoints or min(self.max_steps, 4096))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -132,20 +133,16 @@ def _segment(model, runway, maneuver, y0: TaxiState, ts, channels, solver: Solve
     """Integrate from ts[0] to ts[-1] saving ``channels`` at ``ts``; returns (outputs, y1, result).
 
     ``channels=None`` saves the full state instead. ``n_steps`` is the exact step count of a
-    fixed-step solve (ignored when adaptive).
+    fixed-step solve, a multiple of ``len(ts) - 1`` (ignored when adaptive).
     """
     args = (model, as_surface(runway), maneuver)  # the runway's cubic coefficients, once per run
 
     def save(t, y, args):
         return y if channels is None else outputs(t, y, *args, channels)
 
-    controller: diffrax.AbstractStepSizeController
     if solver.method == "fixed":
-        controller = diffrax.ConstantStepSize()
-        max_steps = n_steps
-    else:
-        controller = diffrax.PIDController(rtol=solver.rtol, atol=solver.atol, pcoeff=0.3, icoeff=0.4)
-        max_steps = solver.max_steps
+        saved, final = _fixed_steps(args, y0, ts, n_steps, save, solver.adjoint)
+        return saved, final, diffrax.RESULTS.successful
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(vector_field),
         diffrax.Tsit5(),
@@ -155,13 +152,55 @@ def _segment(model, runway, maneuver, y0: TaxiState, ts, channels, solver: Solve
         y0=y0,
         args=args,
         saveat=diffrax.SaveAt(subs=[diffrax.SubSaveAt(ts=ts, fn=save), diffrax.SubSaveAt(t1=True)]),
-        stepsize_controller=controller,
-        max_steps=max_steps,
-        adjoint=solver._adjoint(max_steps),
+        stepsize_controller=diffrax.PIDController(rtol=solver.rtol, atol=solver.atol, pcoeff=0.3, icoeff=0.4),
+        max_steps=solver.max_steps,
+        adjoint=solver._adjoint(),
         throw=False,
     )
     saved, final = sol.ys
     return saved, jax.tree.map(lambda a: a[-1], final), sol.result
+
+
+def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "reverse"):
+    """Tsit5 (diffrax's step) at n_steps constant steps from ts[0] to ts[-1], the same number
+    between every two output times; returns (``save`` at every ts, final state).
+
+    A `jax.lax.scan` over the output intervals, each an inner scan over its steps, with the
+    interval checkpointed (`jax.checkpoint`): reverse mode keeps the state at every output time
+    and recomputes one interval at a time. The results are those of `diffrax.diffeqsolve` with
+    a constant step size to round-off, in about two thirds of its time, forward and reverse
+    (`benchmarks/bench_taxi.py`: its loop is a checkpointed while loop whatever the step
+    controller). With ``adjoint="forward"`` diffrax's loop over the stages inside a step is a
+    plain loop, which has a forward-mode rule (`jax.jvp`, `jax.jacfwd`); by default it is
+    checkpointed, a custom VJP, which is the cheaper reverse pass.
+    """
+    n_intervals = ts.shape[0] - 1
+    per_interval = n_steps // n_intervals
+    if per_interval * n_intervals != n_steps:
+        raise AssertionError((n_steps, n_intervals))
+    term = diffrax.ODETerm(vector_field)
+    tsit5 = diffrax.Tsit5(scan_kind=None if adjoint == "reverse" else "lax")
+    first_step = (ts[1] - ts[0]) / per_interval
+    fsal = tsit5.init(term, ts[0], ts[0] + first_step, y0, args)
+
+    def step(carry, t_and_h):
+        y, solver_state = carry
+        t, h = t_and_h
+        y, _, _, solver_state, _ = tsit5.step(term, t, t + h, y, args, solver_state, made_jump=False)
+        return (y, solver_state), None
+
+    @jax.checkpoint
+    def interval(carry, bounds):
+        t_a, t_b = bounds
+        h = (t_b - t_a) / per_interval
+        times = t_a + h * jnp.arange(per_interval, dtype=float)
+        carry, _ = jax.lax.scan(step, carry, (times, jnp.broadcast_to(h, times.shape)))
+        return carry, save(t_b, carry[0], args)
+
+    (y1, _), saved = jax.lax.scan(interval, (y0, fsal), (ts[:-1], ts[1:]))
+    first = save(ts[0], y0, args)
+    saved = jax.tree.map(lambda a, b: jnp.concatenate([a[None], b]), first, saved)
+    return saved, y1
 
 
 def steps_per_sample(output_rate: float, solver: SolverOptions) -> int:

@@ -70,6 +70,52 @@ def test_vmapped_gradients_equal_looped_gradients_and_finite_differences():
     assert float(grads_loop[3, 1]) == pytest.approx(float(fd), rel=1e-5)
 
 
+def test_fixed_steps_equal_diffrax_diffeqsolve_with_a_constant_step():
+    # the fixed-step loop (diffrax's Tsit5 step in a lax.scan) against diffrax's own
+    # integrator with the same constant step, on a run with flat spots
+    import diffrax
+    import numpy as np
+
+    from jaxtaxi.equilibrium import static_equilibrium
+    from jaxtaxi.model import outputs, vector_field
+    from jaxtaxi.statics import resolve_rolling_radius
+
+    model = resolve_rolling_radius(_model())
+    runway = _runway(model)
+    maneuver = jt.Maneuver(14.0, 18.0, DURATION)
+    saved, _, result = jax.jit(lambda m: solve(m, runway, maneuver, output_rate=256.0))(model)
+    assert result == diffrax.RESULTS.successful
+    y0, _ = static_equilibrium(model, runway, maneuver.start_distance)
+    ts = jnp.asarray(np.arange(int(DURATION * 256) + 1) / 256.0)
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(vector_field), diffrax.Tsit5(), t0=0.0, t1=DURATION, dt0=1 / 2048, y0=y0,
+        args=(model, runway.surface(), maneuver), stepsize_controller=diffrax.ConstantStepSize(),
+        saveat=diffrax.SaveAt(ts=ts, fn=lambda t, y, a: outputs(t, y, *a, ("pilot_az",))), max_steps=1000,
+    )
+    reference = np.asarray(sol.ys["pilot_az"])
+    assert np.max(np.abs(reference)) > 1e-2
+    np.testing.assert_allclose(np.asarray(saved["pilot_az"]), reference, rtol=0, atol=1e-9 * np.max(np.abs(reference)))
+
+
+def test_forward_mode_jacobian_equals_the_reverse_mode_gradient():
+    # SolverOptions(adjoint="forward") lets jax.jacfwd through a fixed-step solve; both modes
+    # give the same derivative of the mean square pilot a_z w.r.t. every elastic damping ratio
+    model = _model()
+    runway = _runway(model)
+    zeta = model.airframe.elastic_damping
+
+    def loss(z, solver):
+        saved, _, _ = solve(_with_damping(model, z), runway, jt.Maneuver(16.0, 16.0, DURATION), output_rate=256.0,
+                            solver=solver)
+        return jnp.mean(saved["pilot_az"] ** 2)
+
+    reverse = jax.jit(jax.grad(lambda z: loss(z, jt.SolverOptions())))(zeta)
+    forward = jax.jit(jax.jacfwd(lambda z: loss(z, jt.SolverOptions(adjoint="forward"))))(zeta)
+    scale = float(jnp.max(jnp.abs(reverse)))
+    assert scale > 0
+    assert float(jnp.max(jnp.abs(forward - reverse))) <= 1e-10 * scale
+
+
 def test_repeated_simulations_compile_once():
     model = _model()
     runway = _runway(model)
