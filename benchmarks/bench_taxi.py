@@ -8,7 +8,8 @@ Example aircraft `data/gbj18.toml` (its 40 mm / 15 mm flat spots, unbalance), le
   contact switch (accurate, slow by construction), each with its error against a tight run;
 - jaxtaxi: first `simulate` call (compile + run), a single run, a 32-speed vmapped sweep per
   speed, reverse-mode gradients (with respect to 4 band damping ratios, and every float leaf)
-  and their ratio to the forward run, at the default solver and the accurate preset;
+  and the forward-mode Jacobian of the 4 ratios (`SolverOptions(adjoint="forward")`), as
+  ratios to the forward run, at the default solver and both presets;
 - the ratios to the plain baseline (the headline figure) and to the restarting one.
 
 Errors are the relative rms of the pilot a_z history against fixed Tsit5 at 1/16384 s over
@@ -20,6 +21,7 @@ Run: ``python benchmarks/bench_taxi.py`` (about 10 minutes on 2 cores).
 """
 
 import argparse
+import dataclasses
 import os
 import statistics
 import time
@@ -111,7 +113,7 @@ def main():
             (f"{name}: {args.sweep}-speed vmapped sweep, per speed", f"{sweep:.4f} s/s", "", ratio(sweep)),
         ]
 
-        def loss(m):
+        def loss(m, solver=solver):
             saved, _, _ = jt.solve(m, grad_runway, grad_man, output_rate=256.0, solver=solver)
             return jnp.mean(saved["pilot_az"] ** 2)
 
@@ -126,10 +128,15 @@ def main():
         t_damping = timed(lambda: damping_grad(theta), args.repeat)
         all_grad(model)
         t_all = timed(lambda: all_grad(model), args.repeat)
+        forward_solver = dataclasses.replace(solver, adjoint="forward")
+        damping_jac = jax.jit(jax.jacfwd(lambda th: loss(params.apply(model, th), forward_solver)))
+        damping_jac(theta).block_until_ready()
+        t_jac = timed(lambda: damping_jac(theta), args.repeat)
         rows += [
             (f"{name}: forward {args.gradient_duration:g} s at 256 Hz output", f"{t_forward:.2f} s", "", ""),
             (f"{name}: gradient w.r.t. 4 band damping ratios (first call {grad_compile:.0f} s)", f"{t_damping:.2f} s",
              f"{t_damping / t_forward:.2f}x forward", ""),
+            (f"{name}: forward-mode (jax.jacfwd) w.r.t. the 4 ratios", f"{t_jac:.2f} s", f"{t_jac / t_forward:.2f}x forward", ""),
             (f"{name}: gradient w.r.t. every float leaf", f"{t_all:.2f} s", f"{t_all / t_forward:.2f}x forward", ""),
         ]
 
