@@ -58,8 +58,9 @@ class BoundaryTable:
         return self.fdp[band] * boundary_factor(boundary)
 
     def clamp(self, exposure) -> np.ndarray:
-        """Exposure time(s) [s] clamped to the tabulated range 1 min … 24 h."""
-        return np.clip(np.asarray(exposure, dtype=float), self.time[0], self.time[-1])
+        """Exposure time(s) [s] clamped to the tabulated range 1 min … 24 h, an array of the
+        shape of ``exposure`` (0-d for a scalar)."""
+        return np.asarray(np.clip(np.asarray(exposure, dtype=float), self.time[0], self.time[-1]))
 
 
 def boundary_factor(boundary: str) -> float:
@@ -98,16 +99,18 @@ def load_az_table(path: Path | None = None) -> BoundaryTable:
 
 
 def _loglog(x: np.ndarray | float, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
-    """Piecewise-linear interpolation of log fp over log xp at x, xp[0] <= x <= xp[-1]."""
+    """Piecewise-linear interpolation of log fp over log xp at x, xp[0] <= x <= xp[-1]; an
+    array of the shape of x (0-d for a scalar)."""
     lx, lxp, lfp = np.log(x), np.log(xp), np.log(fp)
     i = np.clip(np.searchsorted(lxp, lx), 1, lxp.size - 1)
     slope = (lfp[i] - lfp[i - 1]) / (lxp[i] - lxp[i - 1])
-    return np.exp(lfp[i - 1] + slope * (lx - lxp[i - 1]))
+    return np.asarray(np.exp(lfp[i - 1] + slope * (lx - lxp[i - 1])))
 
 
 def limit_level(table: BoundaryTable, band: int, exposure, boundary: str = "FDP") -> np.ndarray:
     """Boundary level [m/s² rms] of ``band`` for exposure time(s) ``exposure`` [s] (> 0), read
-    at the exposure clamped to 1 min … 24 h (never extrapolated; see the module docstring)."""
+    at the exposure clamped to 1 min … 24 h (never extrapolated; see the module docstring); an
+    array of the shape of ``exposure`` (0-d for a scalar)."""
     return _loglog(table.clamp(exposure), table.time, table.level(band, boundary))
 
 

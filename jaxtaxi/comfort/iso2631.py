@@ -35,14 +35,15 @@ VDV_RATIO_LIMIT = 1.75
 
 
 def wk_response(freqs) -> np.ndarray:
-    """Complex Wk weighting W(j2πf) at ``freqs`` [Hz], dimensionless."""
+    """Complex Wk weighting W(j2πf) at ``freqs`` [Hz], dimensionless, an array of the shape of
+    ``freqs`` (0-d for a scalar)."""
     s = 2j * np.pi * np.asarray(freqs, dtype=float)
     w1, w2, w3, w4, w5, w6 = (2 * np.pi * WK[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6"))
     high_pass = s**2 / (s**2 + np.sqrt(2.0) * w1 * s + w1**2)
     low_pass = w2**2 / (s**2 + np.sqrt(2.0) * w2 * s + w2**2)
     transition = (1 + s / w3) / (1 + s / (WK["q4"] * w4) + (s / w4) ** 2)
     step = (s**2 + w5 * s / WK["q5"] + w5**2) / (s**2 + w6 * s / WK["q6"] + w6**2)
-    return high_pass * low_pass * transition * step
+    return np.asarray(high_pass * low_pass * transition * step)
 
 
 def weight_wk(accel: np.ndarray, fs: float) -> np.ndarray:

@@ -1,4 +1,7 @@
-"""Discrete runway events added on top of a profile: 1-cosine bumps and dips, steps, ramps."""
+"""Discrete runway events added on top of a profile: 1-cosine bumps and dips, steps, ramps.
+
+Each event is a callable: ``event(x)`` is its elevation [m] at distances ``x`` [m], an array of
+the shape of ``x`` (0-d for a scalar)."""
 
 from __future__ import annotations
 
@@ -55,7 +58,7 @@ class Step:
 
     def __call__(self, x) -> np.ndarray:
         u = np.clip((np.asarray(x, dtype=float) - self.position) / self.transition, 0.0, 1.0)
-        return 0.5 * self.height * (1 - np.cos(np.pi * u))
+        return np.asarray(0.5 * self.height * (1 - np.cos(np.pi * u)))
 
 
 @dataclass(frozen=True)
@@ -89,7 +92,7 @@ class Ramp:
             return np.where(s < 0, 0.0, np.where(s <= run, s**2 / (2 * run), run / 2 + (s - run)))
 
         x = np.asarray(x, dtype=float)
-        return self.height * (antiderivative(x + t / 2) - antiderivative(x - t / 2)) / t
+        return np.asarray(self.height * (antiderivative(x + t / 2) - antiderivative(x - t / 2)) / t)
 
 
 MIN_SAMPLES_PER_EVENT = 10

@@ -63,7 +63,7 @@ class PSD:
 
     def __call__(self, omega, frequency_unit: str = "rad/m", sides: int = 1) -> np.ndarray:
         """The density at ``omega`` in the asked convention: per rad/m [m^3/rad] or per
-        cycle/m [m^3]; one- or two-sided."""
+        cycle/m [m^3]; one- or two-sided. An array of the shape of ``omega`` (0-d for a scalar)."""
         if frequency_unit not in FREQUENCY_UNITS:
             raise ParameterError("frequency_unit", frequency_unit, f"one of {FREQUENCY_UNITS}")
         if sides not in (1, 2):
@@ -74,7 +74,7 @@ class PSD:
             s = self.density[0] * (w / self.omega[0]) ** self.exponent
         else:
             s = np.exp(np.interp(np.log(w), np.log(self.omega), np.log(self.density)))
-        return s * (2 * np.pi if frequency_unit == "cycles/m" else 1.0) / sides
+        return np.asarray(s * (2 * np.pi if frequency_unit == "cycles/m" else 1.0) / sides)
 
     def check_band(self, low: float, high: float) -> None:
         """Raise unless [low, high] rad/m lies where the PSD is defined (to round-off)."""
