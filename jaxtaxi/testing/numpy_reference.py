@@ -48,12 +48,20 @@ prescribed acceleration only, Omega_dot = (dV/dt)/R_roll.
 State layout of the flat vector ``y``: `jaxtaxi.TaxiState.ravel` (``q``, ``q_rate`` with
 n_modes entries each, then ``axle_z``, ``axle_z_rate``, ``axle_x``, ``axle_x_rate`` with n_gears
 each); the layout is a convention shared with the JAX model, not a computation.
+
+The scalar kernels that `scipy.optimize.brentq` calls per tire ray and per pneumatic-force
+inversion (over a million calls in a 0.15 s run) are marked ``@no_type_check``: the test run's
+runtime type checks (jaxtyping's import hook, see pyproject.toml) skip them. They are
+unannotated, so the hook checks nothing there, but wrapping them cost 30 times the reference's
+run time (each call bound the signature, and the root functions defined inside them were
+re-decorated on every call).
 """
 
 from __future__ import annotations
 
 import math
 import time as _time
+from typing import no_type_check
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -287,6 +295,7 @@ def _pneumatic(gp, s_gas):
 _EPS = float(np.finfo(float).eps)
 
 
+@no_type_check  # per stroke evaluation, with a root function inside: see the module docstring
 def _pneumatic_at_stroke(gp, s):
     """Invert eq. 7, s = s_gas(F) + F*V_oil/(beta*Aa^2), for F by Brent's method on s_gas."""
     c = gp["oil_compliance"]
@@ -398,6 +407,7 @@ def _flat_spot_geometry(radius, depth, fillet):
     )
 
 
+@no_type_check  # per root-finder step of every ray: see the module docstring
 def _nearest_in_core(px, py, a, b, c):
     """Signed distance from (px, py) to K = disc(a) n {y >= -b} (negative inside), the
     nearest point Q of K for an outside point, and which piece of K's boundary is nearest:
@@ -413,6 +423,7 @@ def _nearest_in_core(px, py, a, b, c):
     return math.hypot(px - math.copysign(c, px), py + b), 1  # the corner's normal cone
 
 
+@no_type_check  # per tire ray, with a root function inside: see the module docstring
 def _ray_boundary(wheel, s, co):
     """R(psi) by Brent's method on dist(t*u, K) = rho, its slope dR/dpsi by implicit
     differentiation, and the nearest piece of K (2 flat, 1 fillet, 0 tread), for the ray
