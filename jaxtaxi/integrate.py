@@ -58,12 +58,15 @@ class SolverOptions(eqx.Module):
       default; their results move at the tolerance level with round-off, e.g. with the
       composition of a vmapped batch).
     - ``max_steps``: step budget of an adaptive solve.
-    - ``adjoint``, ``checkpoints``: how an adaptive solve is differentiated: ``"reverse"``
-      (default; diffrax `RecursiveCheckpointAdjoint` with ``checkpoints``, default 4096, for
-      `jax.grad`) or ``"forward"`` (diffrax `ForwardMode`, for `jax.jvp` / `jax.jacfwd`). A
-      fixed-step solve ignores both: its steps are a `jax.lax.scan` that JAX differentiates in
-      either mode (reverse mode keeps the state at every output sample, a few MB for a 30 s
-      run, and recomputes one output interval at a time).
+    - ``adjoint``: ``"reverse"`` (default, for `jax.grad`) or ``"forward"`` (for `jax.jvp` /
+      `jax.jacfwd`, cheaper with few parameters). Fixed steps are a `jax.lax.scan` (see
+      `_fixed_steps`) that JAX differentiates in either mode; an adaptive solve uses diffrax's
+      `RecursiveCheckpointAdjoint` (with ``checkpoints``, default 4096) or `ForwardMode`.
+    - ``recompute``: fixed steps, reverse mode: False (default) keeps the seven stage states of
+      every step (8 * 7 * n_state bytes a step: 4.6 MB per simulated second for the example
+      aircraft at 1/2048 s); True keeps only the state at every output sample and recomputes
+      one output interval at a time in the backward pass (about a fifth slower, for long runs
+      of large models or wide vmapped gradients).
 
     `SolverOptions.accurate()` is the verification preset (fixed 1/4096 s).
     """
@@ -75,6 +78,7 @@ class SolverOptions(eqx.Module):
     max_steps: int = eqx.field(static=True, default=2_000_000)
     adjoint: Literal["reverse", "forward"] = eqx.field(static=True, default="reverse")
     checkpoints: int | None = eqx.field(static=True, default=None)
+    recompute: bool = eqx.field(static=True, default=False)
 
     def __check_init__(self):
         if self.method not in ("fixed", "adaptive"):
@@ -141,7 +145,7 @@ def _segment(model, runway, maneuver, y0: TaxiState, ts, channels, solver: Solve
         return y if channels is None else outputs(t, y, *args, channels)
 
     if solver.method == "fixed":
-        saved, final = _fixed_steps(args, y0, ts, n_steps, save, solver.adjoint)
+        saved, final = _fixed_steps(args, y0, ts, n_steps, save, solver.adjoint, solver.recompute)
         return saved, final, diffrax.RESULTS.successful
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(vector_field),
@@ -161,18 +165,19 @@ def _segment(model, runway, maneuver, y0: TaxiState, ts, channels, solver: Solve
     return saved, jax.tree.map(lambda a: a[-1], final), sol.result
 
 
-def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "reverse"):
+def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "reverse", recompute: bool = False):
     """Tsit5 (diffrax's step) at n_steps constant steps from ts[0] to ts[-1], the same number
     between every two output times; returns (``save`` at every ts, final state).
 
-    A `jax.lax.scan` over the output intervals, each an inner scan over its steps, with the
-    interval checkpointed (`jax.checkpoint`): reverse mode keeps the state at every output time
-    and recomputes one interval at a time. The results are those of `diffrax.diffeqsolve` with
-    a constant step size to round-off, in about two thirds of its time, forward and reverse
-    (`benchmarks/bench_taxi.py`: its loop is a checkpointed while loop whatever the step
-    controller). With ``adjoint="forward"`` diffrax's loop over the stages inside a step is a
-    plain loop, which has a forward-mode rule (`jax.jvp`, `jax.jacfwd`); by default it is
-    checkpointed, a custom VJP, which is the cheaper reverse pass.
+    A `jax.lax.scan` over the output intervals, each an inner scan over its steps. The results
+    are those of `diffrax.diffeqsolve` with a constant step size to round-off, faster forward
+    and, in reverse mode, with the gradient about 3 times the forward run against about 5
+    through diffeqsolve's checkpointed while loop (`benchmarks/bench_taxi.py`). Reverse mode
+    goes through diffrax's checkpointed loop over the stages inside each step (a custom VJP
+    that keeps the stage states and recomputes each stage's linearisation); with
+    ``recompute`` each output interval is checkpointed too (`jax.checkpoint`: only the state
+    at every output time is kept). With ``adjoint="forward"`` the stage loop is a plain loop,
+    which has a forward-mode rule.
     """
     n_intervals = ts.shape[0] - 1
     per_interval = n_steps // n_intervals
@@ -189,13 +194,15 @@ def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "re
         y, _, _, solver_state, _ = tsit5.step(term, t, t + h, y, args, solver_state, made_jump=False)
         return (y, solver_state), None
 
-    @jax.checkpoint
     def interval(carry, bounds):
         t_a, t_b = bounds
         h = (t_b - t_a) / per_interval
         times = t_a + h * jnp.arange(per_interval, dtype=float)
         carry, _ = jax.lax.scan(step, carry, (times, jnp.broadcast_to(h, times.shape)))
         return carry, save(t_b, carry[0], args)
+
+    if recompute:
+        interval = jax.checkpoint(interval)
 
     (y1, _), saved = jax.lax.scan(interval, (y0, fsal), (ts[:-1], ts[1:]))
     first = save(ts[0], y0, args)
