@@ -99,7 +99,7 @@ def test_fixed_steps_equal_diffrax_diffeqsolve_with_a_constant_step():
 
 def test_forward_mode_jacobian_equals_the_reverse_mode_gradient():
     # SolverOptions(adjoint="forward") lets jax.jacfwd through a fixed-step solve; both modes
-    # give the same derivative of the mean square pilot a_z w.r.t. every elastic damping ratio
+    # (and reverse mode with recomputed intervals) give the same derivative of the mean square pilot a_z w.r.t. every elastic damping ratio
     model = _model()
     runway = _runway(model)
     zeta = model.airframe.elastic_damping
@@ -111,9 +111,11 @@ def test_forward_mode_jacobian_equals_the_reverse_mode_gradient():
 
     reverse = jax.jit(jax.grad(lambda z: loss(z, jt.SolverOptions())))(zeta)
     forward = jax.jit(jax.jacfwd(lambda z: loss(z, jt.SolverOptions(adjoint="forward"))))(zeta)
+    recomputed = jax.jit(jax.grad(lambda z: loss(z, jt.SolverOptions(recompute=True))))(zeta)
     scale = float(jnp.max(jnp.abs(reverse)))
     assert scale > 0
     assert float(jnp.max(jnp.abs(forward - reverse))) <= 1e-10 * scale
+    assert float(jnp.max(jnp.abs(recomputed - reverse))) <= 1e-10 * scale
 
 
 def test_repeated_simulations_compile_once():
