@@ -188,17 +188,16 @@ def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "re
     first_step = (ts[1] - ts[0]) / per_interval
     fsal = tsit5.init(term, ts[0], ts[0] + first_step, y0, args)
 
-    def step(carry, t_and_h):
-        y, solver_state = carry
-        t, h = t_and_h
-        y, _, _, solver_state, _ = tsit5.step(term, t, t + h, y, args, solver_state, made_jump=False)
-        return (y, solver_state), None
-
     def interval(carry, bounds):
         t_a, t_b = bounds
         h = (t_b - t_a) / per_interval
-        times = t_a + h * jnp.arange(per_interval, dtype=float)
-        carry, _ = jax.lax.scan(step, carry, (times, jnp.broadcast_to(h, times.shape)))
+
+        def step(carry, t):
+            y, solver_state = carry
+            y, _, _, solver_state, _ = tsit5.step(term, t, t + h, y, args, solver_state, made_jump=False)
+            return (y, solver_state), None
+
+        carry, _ = jax.lax.scan(step, carry, t_a + h * jnp.arange(per_interval, dtype=float))
         return carry, save(t_b, carry[0], args)
 
     if recompute:

@@ -256,7 +256,8 @@ class DampingProblem(eqx.Module):
                                     self.features.white_noise, self.floor)
 
     def residuals(self) -> SplitResiduals:
-        """theta = (damping coordinates..., log noise variance) -> (residuals (m,), ok)."""
+        """The residual function theta = (damping coordinates..., log noise variance) ->
+        (residuals (m,), ok), split so that only the damping coordinates are simulated."""
         return SplitResiduals(self.simulate, self.combine, len(self.params.parameters))
 
 

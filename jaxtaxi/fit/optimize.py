@@ -171,25 +171,19 @@ class SplitResiduals:
 def _forward_difference_jacobian(residuals, n: int, fd_step: float):
     """``point (n,) -> (r (m,), J (m, n), ok, ok_jacobian)`` (numpy), from one batched call of
     the point and its forward-difference neighbours (exact columns for the coordinates a
-    `SplitResiduals` does not simulate)."""
-    if isinstance(residuals, SplitResiduals):
-        n_sim = int(residuals.n_simulated)
-        offsets = np.vstack([np.zeros(n_sim), fd_step * np.eye(n_sim)])
+    `SplitResiduals` does not simulate; a plain residual function simulates them all)."""
+    if not isinstance(residuals, SplitResiduals):
+        residuals = SplitResiduals(residuals, lambda r, _: r, n)
+    n_sim = int(residuals.n_simulated)
+    offsets = np.vstack([np.zeros(n_sim), fd_step * np.eye(n_sim)])
 
-        @eqx.filter_jit
-        def batch(point):
-            out, ok = jax.vmap(residuals.simulate)(point[None, :n_sim] + offsets)
-            rest = point[n_sim:]
-            r = jax.vmap(residuals.combine, in_axes=(0, None))(out, rest)
-            exact = jax.jacfwd(residuals.combine, argnums=1)(jax.tree.map(lambda a: a[0], out), rest)
-            return r, ok, exact
-    else:
-        offsets = np.vstack([np.zeros(n), fd_step * np.eye(n)])
-
-        @eqx.filter_jit
-        def batch(point):
-            r, ok = jax.vmap(residuals)(point[None, :] + offsets)
-            return r, ok, jnp.zeros((r.shape[1], 0))
+    @eqx.filter_jit
+    def batch(point):
+        out, ok = jax.vmap(residuals.simulate)(point[None, :n_sim] + offsets)
+        rest = point[n_sim:]
+        r = jax.vmap(residuals.combine, in_axes=(0, None))(out, rest)
+        exact = jax.jacfwd(residuals.combine, argnums=1)(jax.tree.map(lambda a: a[0], out), rest)
+        return r, ok, exact
 
     def evaluate(point):
         r, ok, exact = (np.asarray(x) for x in batch(jnp.asarray(point)))
