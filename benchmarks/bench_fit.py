@@ -11,7 +11,8 @@ Prints, on the example aircraft (gbj18.toml) with the fit solver (Tsit5 at 1/204
 - ``--methods``: Levenberg-Marquardt, L-BFGS and Adam on one damping fit of the small test
   aircraft (wall time, iterations, final loss), to choose the default;
 - ``--fit``: a whole damping fit on the example aircraft (32 s record, ISO 8608 class A
-  roughness, 5 % noise; issue target <= 10 minutes on 2 cores);
+  roughness, 5 % noise, the scatter measured on 3 more realisations; issue target <= 10
+  minutes on 2 cores);
 - ``--tune``: a strut tuning (main-gear orifice areas, 5 speeds 16-20 m/s, 6 s runs).
 
 Timings on a shared 2-core machine are noisy: compare the ratios measured in one run.
@@ -28,6 +29,7 @@ jax.config.update("jax_enable_x64", True)
 
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
+from timing import interleaved_minimum  # noqa: E402
 
 import jaxtaxi as jt  # noqa: E402
 from jaxtaxi.fit.damping import damping_groups, fit_damping, rough_runways, set_group_damping  # noqa: E402
@@ -36,16 +38,6 @@ from jaxtaxi.fit.spectra import band_energies, make_features  # noqa: E402
 from jaxtaxi.fit.synthetic import synthetic_record  # noqa: E402
 from jaxtaxi.integrate import SolverOptions  # noqa: E402
 from jaxtaxi.params import ParameterSet  # noqa: E402
-
-
-def timed(fn, *args, repeat=2):
-    out = jax.block_until_ready(fn(*args))  # compile
-    best = np.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        out = jax.block_until_ready(fn(*args))
-        best = min(best, time.perf_counter() - start)
-    return best, out
 
 
 def gradient_costs(duration):
@@ -67,13 +59,15 @@ def gradient_costs(duration):
         return jnp.sum(residuals(theta) ** 2)
 
     theta = params.initial_theta(model)
-    t_fwd, _ = timed(jax.jit(loss), theta)
-    t_rev, grad = timed(jax.jit(jax.grad(loss)), theta)
-    t_jac, jac = timed(jax.jit(jax.jacfwd(lambda th: residuals(th, forward_runs))), theta)
-    agree = float(jnp.max(jnp.abs(2 * jac.T @ residuals(theta) - grad)) / jnp.max(jnp.abs(grad)))
-    batch = jax.jit(jax.vmap(loss))
     points = theta[None, :] + 1e-5 * jnp.vstack([jnp.zeros(theta.size), jnp.eye(theta.size)])
-    t_fd, _ = timed(batch, points)
+    forward, reverse = jax.jit(loss), jax.jit(jax.grad(loss))
+    jacobian, batch = jax.jit(jax.jacfwd(lambda th: residuals(th, forward_runs))), jax.jit(jax.vmap(loss))
+    grad, jac = jax.block_until_ready((reverse(theta), jacobian(theta)))
+    jax.block_until_ready((forward(theta), batch(points)))
+    best = interleaved_minimum({"forward": lambda: forward(theta), "reverse": lambda: reverse(theta),
+                                "jacfwd": lambda: jacobian(theta), "fd": lambda: batch(points)}, 3)
+    t_fwd, t_rev, t_jac, t_fd = best["forward"], best["reverse"], best["jacfwd"], best["fd"]
+    agree = float(jnp.max(jnp.abs(2 * jac.T @ residuals(theta) - grad)) / jnp.max(jnp.abs(grad)))
     n = theta.size
     print(f"example aircraft, {duration:g} s ramp + 2 s lead-in, fit solver dt = {FIT_SOLVER.max_step * 1e3:.3f} ms, "
           f"{n} damping parameters, jax {jax.__version__} on {jax.devices()[0].platform}")
@@ -109,12 +103,12 @@ def whole_fit():
     model = jt.load_case(jt.config.example_case_path()).model
     groups = damping_groups(model)
     truth = [0.087, 0.025, 0.0115, 0.0106, 0.159]
-    rec_rw, fit_rw = rough_runways([100, 1], 800.0, roughness="iso-a")
+    rec_rw, fit_rw, *scatter_rws = rough_runways([100, 1, 2, 3, 4], 800.0, roughness="iso-a")
     start = time.perf_counter()
     record = synthetic_record(set_group_damping(model, groups, truth), rec_rw, (14.0, 22.0), 32.0, noise=0.05, seed=0)
     t_rec = time.perf_counter() - start
-    fit = fit_damping(model, record, [fit_rw])
-    print(f"whole damping fit, example aircraft, 32 s record: {fit.wall_time:.0f} s ({fit.result.iterations} iterations, "
+    fit = fit_damping(model, record, [fit_rw], scatter_runways=scatter_rws)
+    print(f"whole damping fit, example aircraft, 32 s record, scatter measured on 3 more realisations: {fit.wall_time:.0f} s ({fit.result.iterations} iterations, "
           f"{fit.result.message}); the synthetic record itself took {t_rec:.0f} s")
     for g, z, true, rep in zip(fit.groups, fit.damping, truth, fit.reports):
         if rep is not None:

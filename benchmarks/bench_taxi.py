@@ -13,9 +13,10 @@ Example aircraft `data/gbj18.toml` (its 40 mm / 15 mm flat spots, unbalance), le
 - the ratios to the plain baseline (the headline figure) and to the restarting one.
 
 Errors are the relative rms of the pilot a_z history against fixed Tsit5 at 1/16384 s over
-the baseline's duration. Timings are medians of ``--repeat`` runs after compilation; never run
-two benchmarks at once (on a shared machine every figure moves; the ratios measured in one run
-are what to compare).
+the baseline's duration. Timings are medians of ``--repeat`` runs after compilation, except
+the forward run and its gradients, which are the minima of interleaved rounds (at least 3;
+`timing.interleaved_minimum` says why); never run two benchmarks at once (on a shared machine
+every figure moves; the ratios measured in one run are what to compare).
 
 Run: ``python benchmarks/bench_taxi.py`` (about 10 minutes on 2 cores).
 """
@@ -33,6 +34,7 @@ jax.config.update("jax_enable_x64", True)
 import equinox as eqx  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
+from timing import interleaved_minimum  # noqa: E402
 
 import jaxtaxi as jt  # noqa: E402
 from jaxtaxi.params import Parameter, ParameterSet  # noqa: E402
@@ -121,17 +123,17 @@ def main():
         damping_grad = jax.jit(jax.grad(lambda th: loss(params.apply(model, th))))
         all_grad = eqx.filter_jit(eqx.filter_grad(loss))
         forward(theta).block_until_ready()
-        t_forward = timed(lambda: forward(theta), args.repeat)
         start = time.perf_counter()
         damping_grad(theta).block_until_ready()
         grad_compile = time.perf_counter() - start
-        t_damping = timed(lambda: damping_grad(theta), args.repeat)
         all_grad(model)
-        t_all = timed(lambda: all_grad(model), args.repeat)
         forward_solver = dataclasses.replace(solver, adjoint="forward")
         damping_jac = jax.jit(jax.jacfwd(lambda th: loss(params.apply(model, th), forward_solver)))
         damping_jac(theta).block_until_ready()
-        t_jac = timed(lambda: damping_jac(theta), args.repeat)
+        best = interleaved_minimum({"forward": lambda: forward(theta), "damping": lambda: damping_grad(theta),
+                                    "all": lambda: all_grad(model), "jac": lambda: damping_jac(theta)},
+                                   max(args.repeat, 3))
+        t_forward, t_damping, t_all, t_jac = best["forward"], best["damping"], best["all"], best["jac"]
         rows += [
             (f"{name}: forward {args.gradient_duration:g} s at 256 Hz output", f"{t_forward:.2f} s", "", ""),
             (f"{name}: gradient w.r.t. 4 band damping ratios (first call {grad_compile:.0f} s)", f"{t_damping:.2f} s",

@@ -194,6 +194,10 @@ def _run(build_parser, argv) -> int:
         with _stdout_to_stderr(stream) if as_json else contextlib.nullcontext():
             try:
                 args = build_parser().parse_args(argv)
+                if getattr(args, "cpus", None) is not None:
+                    from .cpu_affinity import restrict_cpus
+
+                    restrict_cpus(args.cpus)
                 code = args.func(args)
             except SystemExit:  # --help and --version print and exit 0
                 raise

@@ -6,8 +6,10 @@
 #
 # 1. A ground truth: the example aircraft with band damping ratios drawn at random in [1 %, 30 %].
 # 2. Its record: a 32 s ramp 14 -> 22 m/s on one ISO 8608 class A runway realisation, 5 % rms noise.
-# 3. The fit: from 1.5 % everywhere, simulated on another realisation; convergence, fitted vs
-#    true, and which bands the record determines.
+# 3. The fit: from 1.5 % everywhere, simulated on another realisation, with three more
+#    realisations simulated once to measure how much each band energy scatters from one
+#    realisation to another (the residual weights); convergence, fitted vs true, and which
+#    bands the record determines.
 
 # %%
 import os
@@ -43,12 +45,13 @@ if SMOKE:
     model = write_small_case(Path(tempfile.mkdtemp()) / "small.toml", flat_spot_depth=0.012).model
     edges, duration, speeds, window, lead_in = [8.0, 12.0], 10.0, (15.0, 20.0), 4.0, 2.0
     record_runway = fit_runway = jt.Runway.flat(600.0, -60.0)
+    scatter_runways = None  # one level runway: nothing scatters but the noise
     solver = jt.SolverOptions(max_step=1 / 1024)
     max_iter = 4
 else:
     model = jt.load_case(jt.config.example_case_path()).model
     edges, duration, speeds, window, lead_in = None, 32.0, (14.0, 22.0), 8.0, 5.0
-    record_runway, fit_runway = rough_runways([100, 1], 800.0, roughness="iso-a")
+    record_runway, fit_runway, *scatter_runways = rough_runways([100, 1, 2, 3, 4], 800.0, roughness="iso-a")
     solver = None
     max_iter = 30
 groups = damping_groups(model, edges)
@@ -63,6 +66,7 @@ record = synthetic_record(set_group_damping(model, groups, truth), record_runway
 # %%
 kw = {} if solver is None else {"solver": solver}
 fit = fit_damping(model, record, [fit_runway], edges=edges, window=window, lead_in=lead_in, max_iter=max_iter,
+                  scatter_runways=scatter_runways,
                   progress=lambda i, loss, g: print(f"iteration {i}: loss {loss:.5g}, |gradient| {g:.3g}"), **kw)
 print(fit.result.message, f"({fit.wall_time:.0f} s)")
 for g, z, true, rep in zip(fit.groups, fit.damping, truth, fit.reports):

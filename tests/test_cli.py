@@ -55,3 +55,28 @@ def test_simulate_refuses_an_unknown_extension_before_running(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "run.xlsx: extension = '.xlsx' is invalid: valid range is one of ['.npz', '.mat', '.nc', '.csv']" in err
     assert "compiling" not in err and list(tmp_path.iterdir()) == []
+
+
+def test_cpus_option_restricts_the_process_before_jax_computes(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from jaxtaxi.cpu_affinity import parse_cpus
+    from jaxtaxi.errors import ParameterError
+
+    assert parse_cpus("0-2,5") == {0, 1, 2, 5} and parse_cpus("3") == {3}
+    for bad in ("", "a", "2-1", "-1"):
+        with pytest.raises(ParameterError, match="--cpus"):
+            parse_cpus(bad)
+    if not hasattr(os, "sched_setaffinity"):
+        pytest.skip("CPU affinity is Linux only")
+    # in a child process: pinning the test process would slow the rest of the suite
+    code = ("import os, sys; from jaxtaxi.cli import main; "
+            "code = main(['--cpus', sys.argv[1], 'runway', '--preset', 'iso-a', '--length', '50', '--longest', '20', '--out', sys.argv[2]]); "
+            "sys.exit(code or (0 if os.sched_getaffinity(0) == {0} else 9))")
+    done = subprocess.run([sys.executable, "-c", code, "0", str(tmp_path / "r.csv")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "r.csv").exists()
+    bad = subprocess.run([sys.executable, "-c", code, "9999", str(tmp_path / "s.csv")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "cores this process may use" in bad.stderr, bad.stderr

@@ -114,6 +114,42 @@ def test_levenberg_marquardt_fits_an_exponential_decay_and_reports_its_uncertain
     np.testing.assert_allclose(estimates.std(axis=0), sds.mean(axis=0), rtol=0.4)
 
 
+def test_records_needed_predicts_the_uncertainty_of_a_fit_to_that_many_records():
+    # one noisy record of y = A exp(-k t) leaves k uncertain; the report's records_needed for a
+    # 4 % tolerance is the number of independent records whose joint fit reaches it: fit that
+    # many and check the 2-sigma relative uncertainty of k lands at the tolerance
+    t = np.linspace(0.0, 4.0, 200)  # enough points that s2 of one record is within ~10 % of 1
+    sigma, tol = 0.6, 0.04
+
+    def fit(n_records, seed):
+        rng = np.random.default_rng(seed)
+        y = jnp.asarray(2.0 * np.exp(-0.8 * t)[None, :] + sigma * rng.standard_normal((n_records, t.size)))
+
+        def residuals(theta):
+            model = jnp.exp(theta[0]) * jnp.exp(-jnp.exp(theta[1]) * t)
+            return ((model[None, :] - y) / sigma).ravel(), jnp.array(True)
+
+        res = least_squares(residuals, np.zeros(2), max_iter=50)
+        assert res.converged
+        return identifiability(res.jacobian, res.residuals, res.theta, [Parameter("A", "log"), Parameter("k", "log")],
+                               tolerance=tol, physical_jacobian=sigma * res.jacobian, physical_scatter=sigma,
+                               unit="m/s^2")
+
+    one = fit(1, 0)
+    k = one.parameters[1]
+    assert not k.identifiable and "independent records" in k.reason and "m/s^2" in k.reason
+    assert k.records_needed == math.ceil((2 * k.relative_uncertainty / tol) ** 2)
+    assert 10 <= k.records_needed <= 200  # the case is not degenerate
+    many = fit(int(k.records_needed), 1)
+    # the 2-sigma uncertainty of the joint fit, at the tolerance within the scatter of s2 and of
+    # the one-record estimate it was predicted from
+    assert 0.8 * tol <= 2 * many.parameters[1].relative_uncertainty <= 1.2 * tol
+    # response: the largest change of a residual, in m/s^2, for a 10 % change of k: A t k e^(-k t) * 0.1
+    predicted = float(np.max(one.parameters[0].value * t * k.value * np.exp(-k.value * t))) * 0.1
+    assert k.response == pytest.approx(predicted, rel=1e-6)
+    assert one.residual_scatter == pytest.approx(sigma * math.sqrt(one.s2))
+
+
 def test_a_parameter_the_data_do_not_see_is_not_identifiable():
     # r depends on theta0 only: theta1 lies in the null space of J
     jac = np.column_stack([np.linspace(1, 2, 30), np.zeros(30)])

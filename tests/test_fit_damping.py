@@ -96,30 +96,93 @@ def test_damping_fit_recovers_the_bands_the_pilot_feels_small_aircraft(small_cas
     assert {"damping", "identifiable", "relative_uncertainty"} <= set(d["bands"][0])
 
 
+def information_bound(true_model, groups, runways, speeds, duration, window=8.0, n_fit_runways=1):
+    """Cramer-Rao bound of each group's relative damping uncertainty, 1 sigma (None for an
+    empty group), from what a record on ``runways[0]`` holds, measured independently of
+    `fit_damping`: log band energies in sharp-edged one-third-octave bands 1-80 Hz (disjoint
+    sets of FFT lines) per half-overlapping Hann window; their derivatives w.r.t. ln zeta by
+    forward differences (+10 %) of the true model on ``runways[0]``; their variance from one
+    roughness realisation to another measured over all ``runways`` (the true model on each,
+    pooled over 3 neighbouring windows), for the record and for the mean of ``n_fit_runways``
+    realisations, plus a 2 % floor; then sqrt(diag(F^-1)), F = J^T V^-1 J. A band whose bound
+    exceeds half the tolerance cannot be recovered within it from such a record by an
+    unbiased fit of these spectra."""
+    from jaxtaxi.fit.runs import RunSet, simulate_runs
+
+    fs = 256.0
+    length, hop = int(window * fs), int(window * fs) // 2
+    freqs = np.fft.rfftfreq(length, 1 / fs)
+    masks = [(freqs >= c * 2 ** (-1 / 6)) & (freqs < c * 2 ** (1 / 6)) for c in 1000.0 * 2.0 ** ((np.arange(20) - 30) / 3.0)]
+
+    def log_features(a):
+        frames = np.stack([a[s : s + length] for s in range(0, a.size - length + 1, hop)])
+        power = np.abs(np.fft.rfft(frames * np.hanning(length), axis=1)) ** 2
+        return np.log(np.stack([power[:, m].sum(axis=1) for m in masks], axis=1))
+
+    def pilot_az(model, rws):
+        runs = RunSet.build(model, [speeds] * len(rws), rws, duration=duration, lead_in=5.0)
+        out, ok = simulate_runs(model, runs)
+        assert bool(np.all(ok))
+        return np.asarray(out["pilot_az"])
+
+    fitted = [k for k, g in enumerate(groups) if g.modes]
+    base = [float(true_model.airframe.elastic_damping[g.modes[0]]) if g.modes else None for g in groups]
+    realisations = np.array([log_features(a) for a in pilot_az(true_model, list(runways))])
+    shifted = [log_features(pilot_az(set_group_damping(true_model, groups, [z * 1.1 if j == k else z for j, z in enumerate(base)]),
+                                     [runways[0]])[0]) for k in fitted]
+    jac = np.stack([(f - realisations[0]).ravel() / math.log(1.1) for f in shifted], axis=1)
+    variance = realisations.var(axis=0, ddof=1)
+    variance = np.stack([variance[max(w - 1, 0) : w + 2].mean(axis=0) for w in range(variance.shape[0])])
+    variance = ((1.0 + 1.0 / n_fit_runways) * variance + 0.02**2).ravel()
+    sigma = np.sqrt(np.diag(np.linalg.inv(jac.T @ (jac / variance[:, None]))))
+    bound: list[float | None] = [None] * len(groups)
+    for k, sd in zip(fitted, sigma):
+        bound[k] = float(sd)
+    return bound
+
+
 @pytest.mark.slow
 @pytest.mark.acceptance
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_damping_fit_on_the_example_aircraft_other_roughness_realisation(seed):
     """Acceptance (issue 9): example aircraft, Table-1 band form, truth in [1 %, 30 %], the
     record on roughness realisation 100 + seed (ISO 8608 class A, a runway in good condition)
-    with 5 % noise, the fit on realisation 1, from 1.5 %."""
+    with 5 % noise, the fit on realisation 1 (its residual weights measured on realisations
+    2-4), from 1.5 %.
+
+    Asserted: never a confident wrong value; the fit never claims less than half the
+    uncertainty the record's information allows (`information_bound`, where it is below 50 %;
+    above, the band must be reported not identifiable); every significant band that the bound
+    allows to be recovered within 10 % is. A significant band beyond the bound is an expected
+    failure of the issue's wording (measured, seed 0: the fuselage band, truth 1.15 %, bound
+    21.5 % 1 sigma, the fit 1.15 % with 23.6 %)."""
     model = jt.load_case(jt.config.example_case_path()).model
     groups = damping_groups(model)
     rng = np.random.default_rng(seed)
     truth = [float(np.exp(rng.uniform(np.log(0.01), np.log(0.30)))) for _ in groups]
     true_model = set_group_damping(model, groups, truth)
     speeds, duration = (14.0, 22.0), 32.0
-    record_runway, fit_runway = rough_runways([100 + seed, 1], 800.0, roughness="iso-a")
+    record_runway, fit_runway, *scatter_runways = rough_runways([100 + seed, 1, 2, 3, 4], 800.0, roughness="iso-a")
     record = synthetic_record(true_model, record_runway, speeds, duration, noise=0.05, seed=seed)
-    fit = fit_damping(model, record, [fit_runway])
+    fit = fit_damping(model, record, [fit_runway], scatter_runways=scatter_runways)
     share = pilot_share(true_model, groups, record_runway, speeds, duration)
+    bound = information_bound(true_model, groups, [record_runway, *rough_runways([200, 201, 202, 203, 204], 800.0, roughness="iso-a")],
+                              speeds, duration)
+    summary = [(g.label, f"share {s:.2f}", None if b is None else f"bound {b:.1%}", rep and f"fit {rep.relative_uncertainty:.1%}")
+               for g, s, b, rep in zip(fit.groups, share, bound, fit.reports)]
     check_safe(fit, truth)  # never a confident wrong value: this part must hold
     assert fit.reports[0] is None and fit.damping[0] is None  # 0-4 Hz holds no mode
+    for rep, b in zip(fit.reports, bound):
+        if rep is not None and b <= 0.5:  # where a linearised uncertainty means something
+            assert rep.relative_uncertainty >= 0.5 * b, (summary, fit.to_dict()["bands"])
+        elif rep is not None:
+            assert not rep.identifiable, (summary, fit.to_dict()["bands"])
     missed = unrecovered(fit, share)
+    recoverable = [g.label for g, b, s in zip(fit.groups, bound, share)
+                   if b is not None and s >= SIGNIFICANT_SHARE and 2 * b <= 0.10]
+    assert not set(missed) & set(recoverable), (summary, fit.to_dict()["bands"])
     if missed:
-        # measured for seed 0: the 5.5-8 Hz band (fuselage mode, truth 1.15 %) came out at
-        # 2.5 % with a 27 % 1-sigma, reported not identifiable; see the README
-        pytest.xfail(f"significant bands not recovered within 10 %: {missed} ({fit.to_dict()['bands']})")
+        pytest.xfail(f"significant bands beyond what the record determines: {missed} ({summary})")
 
 
 @pytest.mark.slow
@@ -140,3 +203,41 @@ def test_no_confident_wrong_value_when_roughness_hides_the_damping(small_case, s
     for z, true, rep in zip(fit.damping, truth, fit.reports):
         if rep is not None and rep.identifiable:
             assert abs(z / true - 1) <= 0.10
+
+
+def test_measured_scatter_is_the_random_signal_scatter_where_roughness_dominates(small_case):
+    """`realisation_variance` against the chi-square scatter of a Gaussian random signal: with
+    no flat spots or unbalance, on rough realisations, the pilot response is random and the
+    variance of the log band energies over 8 realisations comes out near 1 / (effective lines)
+    (median ratio within a factor 2 over the bands 2-30 Hz); with 12 mm flat spots on a level
+    runway every realisation is the same deterministic response, and the scatter is nil."""
+    import tomli_w
+    from fit_helpers import small_case_raw
+
+    from jaxtaxi.fit.damping import MeasuredRecord, realisation_variance
+    from jaxtaxi.fit.runs import RunSet, simulate_runs
+    from jaxtaxi.fit.spectra import effective_lines, make_features
+
+    raw = small_case_raw(flat_spot_depth=0.0)
+    for gear in raw["gears"].values():
+        gear["tire"]["unbalance"] = 0.0
+    path = small_case.source.parent / "smooth.toml"
+    path.write_text(tomli_w.dumps(raw))
+    smooth_model = jt.load_case(path).model
+    solver = jt.SolverOptions(max_step=1 / 1024)
+    record = MeasuredRecord(np.zeros(8 * 256 + 1), 256.0, 18.0, 18.0)
+    features = make_features(record.accel.size, 256.0, window=4.0)
+    runways = rough_runways(range(8), 256.0, roughness="iso-c")
+    variance = realisation_variance(smooth_model, record, runways, features, 1e-12, lead_in=2.0, solver=solver)
+    runs = RunSet.build(smooth_model, [(18.0, 18.0)], runways[:1], duration=record.duration, lead_in=2.0, solver=solver)
+    out, _ = simulate_runs(smooth_model, runs)
+    lines = effective_lines(features, np.asarray(out["pilot_az"][0]))
+    centre = features.layout.centre_hz
+    mid = (centre > 2.0) & (centre < 30.0)
+    ratio = float(np.median((variance * lines)[:, mid]))
+    assert 0.5 < ratio < 2.0, ratio
+    flat = [jt.Runway.flat(256.0, -60.0)] * 3
+    same = realisation_variance(small_case.model, record, flat, features, 1e-12, lead_in=2.0, solver=solver)
+    assert float(np.max(same[:, mid])) < 1e-12
+    with pytest.raises(jt.ParameterError, match=">= 3 realisations"):
+        realisation_variance(small_case.model, record, flat[:2], features, 1e-12, lead_in=2.0, solver=solver)

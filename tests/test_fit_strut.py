@@ -136,6 +136,10 @@ def test_bad_input_is_refused_before_any_work(small, tmp_path, capsys):
     assert "a profile covering" in capsys.readouterr().err
     assert main(["fit", "damping", case_path, str(good)]) == 2
     assert "--speed V" in capsys.readouterr().err
+    assert main(["fit", "damping", case_path, str(good), "--speed", "15", "--scatter-seeds", "2,3"]) == 2
+    assert "used with --rough-seeds" in capsys.readouterr().err
+    assert main(["fit", "damping", case_path, str(good), "--speed", "15", "--rough-seeds", "1", "--scatter-seeds", "1,2"]) == 2
+    assert "seeds other than the --rough-seeds [1]" in capsys.readouterr().err
     assert main(["sensitivity", case_path, "--speeds", "15,18", "--params", "gears.strut.nope"]) == 2
     assert "gears.strut.orifice_area_compression" in capsys.readouterr().err
     assert main(["fit", "strut", case_path, "--gear", "main_left", "--params", "stroke_x", "--speeds", "15,18"]) == 2

@@ -5,7 +5,8 @@
   ``pilot_az`` and optionally ``speed`` [m/s], a jaxtaxi results file, a .mat/.nc/.npz); the
   speed history is its ``speed`` channel, or ``--speed V`` (constant) or ``--ramp V0 V1``.
   ``--bands 4,5.5,8,12`` (upper band edges [Hz], the last band open) or ``--per-mode``; the fit
-  simulates on the case's runway or on synthetic rough realisations (``--rough-seeds 1,2``).
+  simulates on the case's runway or on synthetic rough realisations (``--rough-seeds 1,2``), and
+  measures each band energy's scatter between realisations on 3 more (``--scatter-seeds``).
   Writes ``--out FITTED.toml`` (a case that runs) and ``--history FILE.json|.csv``.
 - ``jaxtaxi fit strut CASE.toml --gear main_left,main_right --params orifice_area_compression``
   ``--speeds 12:24:13``: strut tuning for comfort (see `jaxtaxi.fit.strut`), the exact ANSI check
@@ -104,11 +105,23 @@ def cmd_fit_damping(args) -> int:
     record = measured_record(time_s, accel, units, speed=speed, speed_range=speed_range)
     seeds = [int(s) for s in _floats(args.rough_seeds, "--rough-seeds")] if args.rough_seeds else []
     runways = fit_runways(case, record, seeds, args.lead_in, args.roughness)
+    if args.scatter_seeds == "auto":
+        scatter_seeds = [max(seeds) + k for k in (1, 2, 3)] if seeds else []
+    elif args.scatter_seeds == "none":
+        scatter_seeds = []
+    else:
+        scatter_seeds = [int(s) for s in _floats(args.scatter_seeds, "--scatter-seeds")]
+        if not seeds:
+            raise ParameterError("--scatter-seeds", args.scatter_seeds, "used with --rough-seeds (further realisations of that roughness)")
+    if set(scatter_seeds) & set(seeds):
+        raise ParameterError("--scatter-seeds", args.scatter_seeds, f"seeds other than the --rough-seeds {seeds}")
+    scatter_runways = fit_runways(case, record, scatter_seeds, args.lead_in, args.roughness) if scatter_seeds else None
     edges = _floats(args.bands, "--bands") if args.bands is not None else None
     _note(f"jaxtaxi fit damping: {case.name}: record {record.duration:.1f} s, {record.start_speed:.2f} -> "
           f"{record.end_speed:.2f} m/s, {len(runways)} runway realisation(s); compiling and fitting ...")
     fit = fit_damping(case.model, record, runways, edges=edges, per_mode=args.per_mode, window=args.window,
-                      bins_per_octave=args.bins_per_octave, lead_in=args.lead_in, method=args.method,
+                      bins_per_octave=args.bins_per_octave, lead_in=args.lead_in, scatter_runways=scatter_runways,
+                      method=args.method,
                       max_iter=args.max_iter, progress=_progress)
     summary = fit.to_dict()
     summary["record"] = {"file": str(args.record), "duration_s": record.duration, "start_speed_m_s": record.start_speed,
@@ -245,6 +258,11 @@ def register(subparsers) -> None:
     d.add_argument("--rough-seeds", default=None, help="fit on synthetic rough runway realisations with these seeds")
     d.add_argument("--roughness", default="synthetic-rough", choices=ROUGHNESS,
                    help="roughness of the --rough-seeds realisations (an ISO 8608 class mean, or the synthetic rough preset)")
+    d.add_argument("--scatter-seeds", default="auto",
+                   help="further realisations of --roughness, simulated once to measure how much each band energy "
+                        "scatters between realisations (the residual weights; at least 3 realisations in all); "
+                        "auto (default): the 3 seeds after the largest --rough-seeds; none: the scatter of a Gaussian "
+                        "random signal with the record's spectrum")
     d.add_argument("--window", type=float, default=8.0, help="spectral window [s] (50 %% overlap); 0: whole record")
     d.add_argument("--bins-per-octave", type=float, default=None, help="add fine log-frequency bins (e.g. 12)")
     d.add_argument("--lead-in", type=float, default=5.0, help="seconds simulated before the record and dropped")

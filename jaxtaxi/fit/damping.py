@@ -7,8 +7,13 @@ as its share of the broadband energy in its band. The test runway is not the sim
 the loss compares spectra, not time histories: log band mean squares per time window
 (`jaxtaxi.fit.spectra`) of the record against the mean over the fit's runway realisations,
 plus a fitted white measurement-noise floor, each residual weighted by its expected scatter
-(the relative standard deviation of a band mean square of a random signal, about
-1/sqrt(lines), from the record's own spectrum, plus a 2 % floor). A mode that barely moves the
+from one roughness realisation to another, plus a 2 % floor. That scatter is measured where
+the fit is given further realisations (``scatter_runways``: the starting model simulated once
+on each); otherwise it is that of a Gaussian random signal with the record's spectrum, about
+1/sqrt(lines), which is right where roughness dominates a feature and overstates it where the
+deterministic flat-spot harmonics dominate (on the example aircraft 2-3 dB modelled against
+0.15-0.4 dB measured in the fuselage band's windows after a crossing), which discounts the
+features that show a mode's damping best. A mode that barely moves the
 pilot seat, a band that holds no mode, or one hidden under the noise floor leaves the loss flat
 in its direction: the identifiability report (`jaxtaxi.fit.identify`) says so rather than
 reporting a value.
@@ -40,7 +45,7 @@ from .identify import Identifiability, ParameterReport, identifiability
 from .losses import log_energy_residuals, mean_band_energies
 from .optimize import OptimizeResult, SplitResiduals, least_squares, minimize
 from .runs import DEFAULT_LEAD_IN, FIT_SOLVER, RunSet, simulate_runs
-from .spectra import band_energies, effective_lines, make_features
+from .spectra import SpectralFeatures, band_energies, effective_lines, make_features
 
 FIT_RATE = 256.0
 """Sample rate of the fit [Hz]: enough for the bands up to 80 Hz (upper edge 89 Hz)."""
@@ -214,11 +219,13 @@ class DampingFit:
                 entry["lower_hz"] = g.lower_hz
                 entry["upper_hz"] = g.upper_hz if math.isfinite(g.upper_hz) else None
             if rep is None:
-                entry.update(identifiable=False, relative_uncertainty=None, interval=None, reason="no mode in this band")
+                entry.update(identifiable=False, relative_uncertainty=None, interval=None, reason="no mode in this band",
+                             response_db_per_10_percent=None, records_needed=None)
             else:
                 d = rep.to_dict()
                 entry.update(identifiable=d["identifiable"], relative_uncertainty=d["relative_uncertainty"],
-                             interval=d["interval"], reason=d["reason"])
+                             interval=d["interval"], reason=d["reason"], response_db_per_10_percent=d["response"],
+                             records_needed=d["records_needed"])
             bands.append(entry)
         return {
             "method": self.method,
@@ -274,6 +281,7 @@ def fit_damping(
     bins_per_octave: float | None = None,
     fine_range=(3.0, 50.0),
     lead_in: float = DEFAULT_LEAD_IN,
+    scatter_runways=None,
     method: str = "lm",
     max_iter: int = 30,
     tolerance: float = 0.10,
@@ -291,6 +299,10 @@ def fit_damping(
     - ``edges``, ``per_mode``, ``bounds``, ``initial``: the parameterisation (`damping_groups`).
     - ``window``, ``bins_per_octave``, ``fine_range``: the features (`make_features`).
     - ``lead_in``: seconds simulated before the record's first sample and dropped.
+    - ``scatter_runways``: further realisations of the fit's runway (same length), on which the
+      starting model is simulated once to measure each feature's scatter from one realisation
+      to another (with ``runways``, at least 3 in all); None: the Gaussian random-signal scatter
+      (see the module docstring).
     - ``method``: ``"lm"`` (Levenberg-Marquardt, default), ``"lbfgs"`` or ``"adam"``.
     - ``max_iter``: iteration cap; ``tolerance``: 2-sigma relative uncertainty under which a
       ratio counts as identifiable.
@@ -313,11 +325,17 @@ def fit_damping(
     mean_square = float(np.mean(record.accel**2))
     floor = 1e-10 * mean_square
     target = np.log(rec_energy + floor)
-    lines = effective_lines(features, record.accel)
-    sigma = np.sqrt((1.0 + 1.0 / len(runways)) / lines + MODEL_ERROR_FLOOR**2)
+    theta0 = np.append(np.asarray(params.initial_theta(model)), math.log(1e-4 * mean_square))
+    if scatter_runways:
+        variance = realisation_variance(params.apply(model, jnp.asarray(theta0[:-1])), record,
+                                        list(runways) + list(scatter_runways), features, floor, lead_in=lead_in,
+                                        solver=solver)
+    else:
+        variance = 1.0 / effective_lines(features, record.accel)
+    # the record and the mean of the fit's realisations both scatter
+    sigma = np.sqrt((1.0 + 1.0 / len(runways)) * variance + MODEL_ERROR_FLOOR**2)
     problem = DampingProblem(model, params, runs, features, jnp.asarray(target), jnp.asarray(sigma), floor)
     noise_param = Parameter("measurement noise variance [m^2/s^4]", "log")
-    theta0 = np.append(np.asarray(params.initial_theta(model)), math.log(1e-4 * mean_square))
     names = [g.label for g in groups if g.parameter is not None] + ["noise variance"]
     all_params = list(fitted) + [noise_param]
 
@@ -339,7 +357,11 @@ def fit_damping(
         raise ParameterError("method", method, "'lm', 'lbfgs' or 'adam'")
     if result.jacobian is None:
         raise ParameterError("damping fit", result.message, "finite residuals at the start (check the case and record)")
-    ident = identifiability(result.jacobian, result.residuals, result.theta, all_params, names=names, tolerance=tolerance)
+    # the Jacobian of the log features themselves (unweighted), in dB, for the report's response
+    db_scale = 10.0 / math.log(10.0) * sigma.ravel()
+    ident = identifiability(result.jacobian, result.residuals, result.theta, all_params, names=names, tolerance=tolerance,
+                            physical_jacobian=db_scale[:, None] * np.asarray(result.jacobian),
+                            physical_scatter=float(np.median(db_scale)), unit="dB")
     fitted_model = params.apply(model, jnp.asarray(result.theta[:-1]))
     values = to_values(result.theta)
     damping: list[float | None] = []
@@ -358,6 +380,33 @@ def fit_damping(
         identifiability=ident, result=result, initial_loss=float(result.history.loss[0]) if len(result.history) else math.nan,
         final_loss=float(result.loss), wall_time=time.perf_counter() - start, method=method,
     )
+
+
+SCATTER_POOL = 3
+"""Neighbouring windows whose measured feature variances are averaged (more degrees of freedom
+from few realisations: the scatter changes slowly along a record)."""
+
+
+def realisation_variance(model: TaxiModel, record: MeasuredRecord, runways, features: SpectralFeatures, floor: float, *,
+                         lead_in: float, solver) -> np.ndarray:
+    """Variance of each log feature (n_windows, n_bands) over roughness realisations: ``model``
+    simulated along the speed history of ``record`` on every runway of ``runways`` (at least 3),
+    the variance over runways (one degree of freedom fewer than runways) averaged over
+    `SCATTER_POOL` neighbouring windows."""
+    if len(runways) < 3:
+        raise ParameterError("runways and scatter_runways", len(runways), ">= 3 realisations in all to measure a scatter")
+    runs = RunSet.build(model, [(record.start_speed, record.end_speed)] * len(runways), list(runways),
+                        duration=record.duration, lead_in=lead_in, output_rate=record.fs, solver=solver)
+    out, ok = eqx.filter_jit(simulate_runs)(model, runs)
+    if not bool(jnp.all(ok)):
+        raise ParameterError("scatter_runways: runs that succeed", [bool(o) for o in ok],
+                             "every realisation simulated with the starting damping")
+    energies = jax.vmap(lambda a: band_energies(features, a))(out["pilot_az"])
+    variance = np.log(np.asarray(energies) + floor).var(axis=0, ddof=1)
+    kernel = np.ones(SCATTER_POOL)
+    pooled = np.apply_along_axis(lambda v: np.convolve(v, kernel, mode="same"), 0, variance)
+    counts = np.convolve(np.ones(variance.shape[0]), kernel, mode="same")[:, None]
+    return pooled / counts
 
 
 def set_group_damping(model: TaxiModel, groups, ratios) -> TaxiModel:

@@ -15,6 +15,14 @@ relative uncertainty: sigma_rel = sigma_theta * (d value / d theta) / value. A p
 identifiable when 2 sigma_rel (about a 95 % interval) is within ``tolerance`` and it does not
 sit on a bound of its transform (where d value / d theta vanishes and a small sigma_rel means
 nothing).
+
+Two figures say why a parameter is not identifiable and what it would take. ``response``: the
+largest change of any fitted quantity, in its physical unit (dB for log band energies; from
+``physical_jacobian``, the Jacobian before weighting), for a 10 % change of the value
+(linearised): next to the typical scatter of those quantities it tells a parameter the
+response barely depends on from one whose effect the scatter hides. ``records_needed``: independent records like the one
+fitted for 2 sigma_rel to reach ``tolerance``, (2 sigma_rel / tolerance)^2 rounded up, since the
+variance of a least-squares estimate falls as 1 / (number of independent records).
 """
 
 from __future__ import annotations
@@ -30,7 +38,9 @@ from ..params import Parameter
 @dataclasses.dataclass(frozen=True)
 class ParameterReport:
     """One parameter: ``value``, ``sigma_theta`` (in theta), ``relative_uncertainty`` (1 sigma,
-    of the value), ``interval`` (value at theta -+ 2 sigma), ``identifiable`` and ``reason``."""
+    of the value), ``interval`` (value at theta -+ 2 sigma), ``identifiable``, ``reason``,
+    ``response`` (largest change of a fitted quantity for a 10 % change of the value, in its
+    physical unit; see the module docstring) and ``records_needed`` (inf when undetermined)."""
 
     name: str
     value: float
@@ -39,19 +49,24 @@ class ParameterReport:
     interval: tuple[float, float]
     identifiable: bool
     reason: str
+    response: float
+    records_needed: float
 
     def to_dict(self) -> dict:
         finite = lambda x: x if math.isfinite(x) else None  # noqa: E731
         return {"name": self.name, "value": self.value, "sigma_theta": finite(self.sigma_theta),
                 "relative_uncertainty": finite(self.relative_uncertainty),
                 "interval": [finite(self.interval[0]), finite(self.interval[1])],
-                "identifiable": self.identifiable, "reason": self.reason}
+                "identifiable": self.identifiable, "reason": self.reason, "response": finite(self.response),
+                "records_needed": finite(self.records_needed)}
 
 
 @dataclasses.dataclass(frozen=True)
 class Identifiability:
     """Reports per parameter, the correlation matrix (n, n) (NaN where undetermined), the
-    residual variance ``s2``, the degrees of freedom and the singular values of J."""
+    residual variance ``s2``, the degrees of freedom, the singular values of J and
+    ``residual_scatter``: sqrt(s2) times ``physical_scatter``, the typical scatter of a fitted
+    quantity that the fit left, in its physical unit."""
 
     parameters: tuple[ParameterReport, ...]
     correlation: np.ndarray
@@ -59,6 +74,7 @@ class Identifiability:
     s2: float
     dof: int
     singular_values: np.ndarray
+    residual_scatter: float
 
     def to_dict(self) -> dict:
         corr = np.where(np.isfinite(self.correlation), self.correlation, np.nan)
@@ -68,6 +84,7 @@ class Identifiability:
             "residual_variance": self.s2,
             "degrees_of_freedom": self.dof,
             "singular_values": [float(s) for s in self.singular_values],
+            "residual_scatter": self.residual_scatter,
         }
 
 
@@ -93,6 +110,9 @@ def identifiability(
     tolerance: float = 0.10,
     rcond: float = 1e-8,
     bound_margin: float = 0.05,
+    physical_jacobian=None,
+    physical_scatter: float = 1.0,
+    unit: str = "sigma",
 ) -> Identifiability:
     """The identifiability report at ``theta`` (n,) from the weighted ``residuals`` (m,) and
     their ``jacobian`` (m, n).
@@ -106,14 +126,20 @@ def identifiability(
     - ``bound_margin``: a logit value within this fraction of itself above its lower bound, or
       of its range below its upper bound, is "at a bound" (not identifiable: the record pushes
       it out of the allowed range).
+    - ``physical_jacobian``: (m', n), the Jacobian of the fitted quantities before weighting,
+      in the physical ``unit`` (e.g. log band energies in dB), and ``physical_scatter`` their
+      typical expected scatter in that unit; default: the weighted residuals themselves (unit
+      "sigma", scatter 1).
     """
     jac = np.asarray(jacobian, dtype=float)
     r = np.asarray(residuals, dtype=float)
     theta = np.asarray(theta, dtype=float)
     m, n = jac.shape
+    physical = jac if physical_jacobian is None else np.asarray(physical_jacobian, dtype=float)
     names = tuple(names) if names is not None else tuple(p.path if p is not None else f"theta[{k}]" for k, p in enumerate(parameters))
     dof = max(m - n, 1)
     s2 = float(r @ r) / dof
+    scatter = math.sqrt(s2) * float(physical_scatter)
     u, sv, vt = np.linalg.svd(jac, full_matrices=False)
     keep = sv > rcond * (sv[0] if sv.size and sv[0] > 0 else 1.0)
     inv = np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, 0.0)
@@ -132,18 +158,25 @@ def identifiability(
         p = parameters[k]
         value, slope = _derivative(p, float(theta[k]))
         rel = sd[k] * abs(slope) / abs(value) if value != 0 else math.inf
+        # d theta for a 10 % change of the value, linearised
+        step = 0.1 * abs(value) / abs(slope) if slope != 0 else math.inf
+        response = float(np.max(np.abs(physical[:, k]))) * step if physical.size else 0.0
+        needed = float(math.ceil((2 * rel / tolerance) ** 2 - 1e-9)) if math.isfinite(rel) else math.inf
         lo_v = _derivative(p, float(theta[k] - 2 * sd[k]))[0] if math.isfinite(sd[k]) else (p.lower if p else -math.inf)
         hi_v = _derivative(p, float(theta[k] + 2 * sd[k]))[0] if math.isfinite(sd[k]) else (p.upper if p else math.inf)
         at_bound = False
         if p is not None and p.transform == "logit":
             at_bound = (value - p.lower) < bound_margin * abs(value) or (p.upper - value) < bound_margin * (p.upper - p.lower)
+        effect = f"a 10 % change moves the residuals by at most {response:.3g} {unit} (typical scatter {scatter:.3g} {unit})"
         if not math.isfinite(sd[k]):
-            ok, reason = False, "not determined by the data (the record does not respond to it)"
+            ok, reason = False, f"not determined by the data (the record does not respond to it: {effect})"
         elif at_bound:
             ok, reason = False, "at a bound of its range (the data push it outside)"
         elif 2 * rel > tolerance:
-            ok, reason = False, f"2-sigma relative uncertainty {2 * rel:.1%} > {tolerance:.0%}"
+            ok, reason = False, (f"2-sigma relative uncertainty {2 * rel:.1%} > {tolerance:.0%}: {effect}; "
+                                 f"about {needed:.0f} independent records like this one would bring it within {tolerance:.0%}")
         else:
             ok, reason = True, f"2-sigma relative uncertainty {2 * rel:.1%}"
-        reports.append(ParameterReport(names[k], value, float(sd[k]), float(rel), (lo_v, hi_v), ok, reason))
-    return Identifiability(tuple(reports), corr, cov, s2, dof, sv)
+        reports.append(ParameterReport(names[k], value, float(sd[k]), float(rel), (lo_v, hi_v), ok, reason,
+                                       response, needed))
+    return Identifiability(tuple(reports), corr, cov, s2, dof, sv, scatter)
