@@ -19,10 +19,11 @@ nothing).
 Two figures say why a parameter is not identifiable and what it would take. ``response``: the
 largest change of any fitted quantity, in its physical unit (dB for log band energies; from
 ``physical_jacobian``, the Jacobian before weighting), for a 10 % change of the value
-(linearised): next to the typical scatter of those quantities it tells a parameter the
-response barely depends on from one whose effect the scatter hides. ``records_needed``: independent records like the one
-fitted for 2 sigma_rel to reach ``tolerance``, (2 sigma_rel / tolerance)^2 rounded up, since the
-variance of a least-squares estimate falls as 1 / (number of independent records).
+(linearised); next to the typical scatter of those quantities it tells a parameter the
+response barely depends on from one whose effect the scatter hides. ``records_needed``: the
+independent records like the one fitted for 2 sigma_rel to reach ``tolerance``,
+(2 sigma_rel / tolerance)^2 rounded up (at least 1), since the variance of a least-squares
+estimate falls as 1 / (number of independent records).
 """
 
 from __future__ import annotations
@@ -158,16 +159,16 @@ def identifiability(
         p = parameters[k]
         value, slope = _derivative(p, float(theta[k]))
         rel = sd[k] * abs(slope) / abs(value) if value != 0 else math.inf
-        # d theta for a 10 % change of the value, linearised
-        step = 0.1 * abs(value) / abs(slope) if slope != 0 else math.inf
-        response = float(np.max(np.abs(physical[:, k]))) * step if physical.size else 0.0
-        needed = float(math.ceil((2 * rel / tolerance) ** 2 - 1e-9)) if math.isfinite(rel) else math.inf
+        # linearised response to a 10 % change of the value: d theta = 0.1 value / slope
+        largest = float(np.max(np.abs(physical[:, k]))) if physical.size else 0.0
+        response = largest * 0.1 * abs(value) / abs(slope) if largest > 0 and slope != 0 else (0.0 if largest == 0 else math.inf)
+        needed = float(max(1, math.ceil((2 * rel / tolerance) ** 2 - 1e-9))) if math.isfinite(rel) else math.inf
         lo_v = _derivative(p, float(theta[k] - 2 * sd[k]))[0] if math.isfinite(sd[k]) else (p.lower if p else -math.inf)
         hi_v = _derivative(p, float(theta[k] + 2 * sd[k]))[0] if math.isfinite(sd[k]) else (p.upper if p else math.inf)
         at_bound = False
         if p is not None and p.transform == "logit":
             at_bound = (value - p.lower) < bound_margin * abs(value) or (p.upper - value) < bound_margin * (p.upper - p.lower)
-        effect = f"a 10 % change moves the residuals by at most {response:.3g} {unit} (typical scatter {scatter:.3g} {unit})"
+        effect = f"a 10 % change moves the fitted quantities by at most {response:.3g} {unit} (typical scatter {scatter:.3g} {unit})"
         if not math.isfinite(sd[k]):
             ok, reason = False, f"not determined by the data (the record does not respond to it: {effect})"
         elif at_bound:
