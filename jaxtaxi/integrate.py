@@ -65,8 +65,8 @@ class SolverOptions(eqx.Module):
     - ``recompute``: fixed steps, reverse mode: False (default) keeps the seven stage states of
       every step (8 * 7 * n_state bytes a step: 4.6 MB per simulated second for the example
       aircraft at 1/2048 s); True keeps only the state at every output sample and recomputes
-      one output interval at a time in the backward pass (about a fifth slower, for long runs
-      of large models or wide vmapped gradients).
+      one output interval at a time in the backward pass (about 1.3 times as long, for long
+      runs of large models or wide vmapped gradients).
 
     `SolverOptions.accurate()` is the verification preset (fixed 1/4096 s).
     """
@@ -171,10 +171,10 @@ def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "re
 
     A `jax.lax.scan` over the output intervals, each an inner scan over its steps. The results
     are those of `diffrax.diffeqsolve` with a constant step size to round-off, faster forward
-    and, in reverse mode, with the gradient about 3 times the forward run against about 5
-    through diffeqsolve's checkpointed while loop (`benchmarks/bench_taxi.py`). Reverse mode
-    goes through diffrax's checkpointed loop over the stages inside each step (a custom VJP
-    that keeps the stage states and recomputes each stage's linearisation); with
+    and in reverse mode, which skips diffeqsolve's checkpointed while loop and its recompute
+    of every step (`benchmarks/bench_taxi.py`: the gradient about 4 times the forward run).
+    Reverse mode goes through diffrax's checkpointed loop over the stages inside each step (a
+    custom VJP that keeps the stage states and recomputes each stage's linearisation); with
     ``recompute`` each output interval is checkpointed too (`jax.checkpoint`: only the state
     at every output time is kept). With ``adjoint="forward"`` the stage loop is a plain loop,
     which has a forward-mode rule.

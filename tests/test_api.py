@@ -99,7 +99,8 @@ def test_fixed_steps_equal_diffrax_diffeqsolve_with_a_constant_step():
 
 def test_forward_mode_jacobian_equals_the_reverse_mode_gradient():
     # SolverOptions(adjoint="forward") lets jax.jacfwd through a fixed-step solve; both modes
-    # (and reverse mode with recomputed intervals) give the same derivative of the mean square pilot a_z w.r.t. every elastic damping ratio
+    # (and reverse mode with recomputed intervals) give the same derivative of the mean square
+    # pilot a_z w.r.t. every elastic damping ratio
     model = _model()
     runway = _runway(model)
     zeta = model.airframe.elastic_damping

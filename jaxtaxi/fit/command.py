@@ -121,8 +121,7 @@ def cmd_fit_damping(args) -> int:
           f"{record.end_speed:.2f} m/s, {len(runways)} runway realisation(s); compiling and fitting ...")
     fit = fit_damping(case.model, record, runways, edges=edges, per_mode=args.per_mode, window=args.window,
                       bins_per_octave=args.bins_per_octave, lead_in=args.lead_in, scatter_runways=scatter_runways,
-                      method=args.method,
-                      max_iter=args.max_iter, progress=_progress)
+                      method=args.method, max_iter=args.max_iter, progress=_progress)
     summary = fit.to_dict()
     summary["record"] = {"file": str(args.record), "duration_s": record.duration, "start_speed_m_s": record.start_speed,
                          "end_speed_m_s": record.end_speed}

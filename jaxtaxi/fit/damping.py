@@ -403,10 +403,8 @@ def realisation_variance(model: TaxiModel, record: MeasuredRecord, runways, feat
                              "every realisation simulated with the starting damping")
     energies = jax.vmap(lambda a: band_energies(features, a))(out["pilot_az"])
     variance = np.log(np.asarray(energies) + floor).var(axis=0, ddof=1)
-    kernel = np.ones(SCATTER_POOL)
-    pooled = np.apply_along_axis(lambda v: np.convolve(v, kernel, mode="same"), 0, variance)
-    counts = np.convolve(np.ones(variance.shape[0]), kernel, mode="same")[:, None]
-    return pooled / counts
+    half = SCATTER_POOL // 2
+    return np.stack([variance[max(w - half, 0) : w + half + 1].mean(axis=0) for w in range(variance.shape[0])])
 
 
 def set_group_damping(model: TaxiModel, groups, ratios) -> TaxiModel:
