@@ -23,6 +23,12 @@ def _max_abs(x):
     return jnp.max(jnp.abs(x))
 
 
+def _round_off(x):
+    """16 units in the last place of the largest component of x: a Newton step no larger is
+    noise of the residual's own rounding, whatever the tolerance."""
+    return 16 * jnp.finfo(x.dtype).eps * _max_abs(x)
+
+
 def _solve_linear(jacobian, rhs):
     if rhs.ndim == 0:
         return rhs / jacobian
@@ -44,7 +50,8 @@ def newton(
     - ``x0``: the starting point; it is not differentiated (the gradient of the root with
       respect to whatever ``residual`` closes over comes from the implicit-function theorem).
     - ``tol``: the solve has converged when a Newton step is at most ``tol`` in every
-      component (absolute, in the units of x).
+      component (absolute, in the units of x), or at most the round-off of x itself
+      (`_round_off`: 16 ulps, 1e-15 m at 0.3 m in float64; what lets float32 converge).
     - ``max_steps``: iteration cap.
     - ``jacobian``: x -> dr/dx (scalar, or (n, n)); default by forward-mode autodiff.
     - ``unroll``: take exactly ``max_steps`` steps in straight-line code (cheapest for a few
@@ -62,7 +69,7 @@ def newton(
 
     def step(x):
         dx = _solve_linear(jacobian(x), residual(x))
-        return x - dx, _max_abs(dx)
+        return x - dx, _max_abs(dx) - _round_off(x)  # the step beyond round-off
 
     def solve(_, start):
         if unroll:

@@ -24,11 +24,13 @@ from __future__ import annotations
 
 import warnings
 
+import equinox as eqx
+import jax
 import numpy as np
 from jaxtyping import ArrayLike
 
 from .errors import FlatSpotWarning, JaxtaxiWarning, ParameterError, SimulationError
-from .statics import static_strut_loads, static_tire_deflection, static_wheel_loads
+from .statics import static_strut_loads, static_tire_deflections, static_wheel_loads
 
 MAX_TIRE_DEFLECTION_FRACTION = 0.25
 """Largest static tire deflection as a fraction of the unloaded radius. Aircraft tires are
@@ -47,13 +49,9 @@ def _gear_field(model, k: int, leaf: str) -> str:
 def check_gear_loads(model) -> np.ndarray:
     """Refuse a model whose struts cannot carry their static share of the weight (see the
     module docstring); returns the static strut loads [N], shape (n_gears,)."""
-    import jax
-
-    from .strut import pneumatic_force_at_stroke
-
     loads = np.asarray(static_strut_loads(model), dtype=float)
     struts = model.gears.strut
-    full = np.asarray(jax.vmap(pneumatic_force_at_stroke)(struts, struts.stroke), dtype=float)
+    full = np.asarray(_full_stroke_forces(struts), dtype=float)
     preload = np.asarray(struts.preload, dtype=float)
     pressure = np.asarray(struts.extended_pressure, dtype=float)
     tires = model.gears.tires
@@ -90,7 +88,7 @@ def check_gear_loads(model) -> np.ndarray:
                 f"<= {MAX_FLAT_SPOT_FRACTION * radius[k, w]:.4g} m ({MAX_FLAT_SPOT_FRACTION:.0%} of the radius "
                 f"{radius[k, w]:g} m; deeper would cut into the rim). Millimetres given as metres?",
             )
-    deflection = np.asarray(jax.vmap(jax.vmap(static_tire_deflection))(tires, static_wheel_loads(model)), float)
+    deflection = np.asarray(static_tire_deflections(tires, static_wheel_loads(model)), float)
     stiffness = np.asarray(tires.spring_stiffness, float).reshape(model.n_gears, -1)
     for k in range(model.n_gears):
         for w in range(radius.shape[1]):
@@ -115,12 +113,25 @@ def check_gear_loads(model) -> np.ndarray:
     return loads
 
 
-def check_static_state(model, state) -> None:
-    """Refuse a static equilibrium ``state`` (a `TaxiState`) with a strut beyond its stroke."""
+@eqx.filter_jit
+def _full_stroke_forces(struts):
+    """Gas force [N] of every strut at full stroke (struts with a leading gear axis)."""
+    from .strut import pneumatic_force_at_stroke
+
+    return jax.vmap(pneumatic_force_at_stroke)(struts, struts.stroke)
+
+
+@eqx.filter_jit
+def _static_strokes(model, state):
+    """Strut strokes [m] (n_gears,) in ``state``."""
     from .model import attachment_motion
 
-    _, _, _, parts = attachment_motion(model, state)
-    strokes = np.asarray(parts[0], dtype=float)
+    return attachment_motion(model, state)[3][0]
+
+
+def check_static_state(model, state) -> None:
+    """Refuse a static equilibrium ``state`` (a `TaxiState`) with a strut beyond its stroke."""
+    strokes = np.asarray(_static_strokes(model, state), dtype=float)
     full = np.asarray(model.gears.strut.stroke, dtype=float)
     for k in range(model.n_gears):
         if strokes[k] > full[k]:

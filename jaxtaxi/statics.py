@@ -67,6 +67,14 @@ def static_tire_deflection(tire: Tire, load):
     return jax.lax.custom_root(residual, jnp.zeros_like(tire.radius), bisection, tangent_solve)
 
 
+@eqx.filter_jit
+def static_tire_deflections(tires: Tire, loads):
+    """`static_tire_deflection` [m] of every wheel: ``tires`` with leading (gear, wheel) axes,
+    ``loads`` [N] (n_gears, n_wheels). Compiled: called outside a trace (the checks before a
+    run), the op-by-op bisection took about 0.2 s a call."""
+    return jax.vmap(jax.vmap(static_tire_deflection))(tires, loads)
+
+
 def resolve_rolling_radius(model):
     """``model`` with R_roll = R - delta_s/3 on the tires whose ``rolling_radius_law`` is
     ``"static-load"`` (delta_s: `static_tire_deflection` under `static_wheel_loads`); other
@@ -74,5 +82,5 @@ def resolve_rolling_radius(model):
     tires = model.gears.tires
     if tires.rolling_radius_law != "static-load":
         return model
-    deflection = jax.vmap(jax.vmap(static_tire_deflection))(tires, static_wheel_loads(model))
+    deflection = static_tire_deflections(tires, static_wheel_loads(model))
     return eqx.tree_at(lambda m: m.gears.tires.rolling_radius, model, tires.radius - deflection / 3)

@@ -136,15 +136,48 @@ class Tire(eqx.Module):
         return np.cos(alpha), np.sin(alpha)
 
 
-def _fillet_geometry(tire: Tire):
+def _fillet_geometry(radius, depth, fillet):
     """(d, rho, x_c, cos psi_1, cos psi_2) of the flat spot (see the module docstring)."""
-    r, rho = tire.radius, tire.flat_spot_fillet_radius
-    d = r - tire.flat_spot_depth
-    lifted = d - rho
-    x_c = jnp.sqrt(jnp.maximum((r - rho) ** 2 - lifted**2, 0.0))
+    d = radius - depth
+    lifted = d - fillet
+    square = (radius - fillet) ** 2 - lifted**2
+    positive = square > 0  # zero for a round tire: sqrt's derivative there would be a NaN
+    x_c = jnp.where(positive, jnp.sqrt(jnp.where(positive, square, 1.0)), 0.0)
     cos_1 = d / jnp.sqrt(x_c**2 + d**2)
-    cos_2 = lifted / (r - rho)
-    return d, rho, x_c, cos_1, cos_2
+    cos_2 = lifted / (radius - fillet)
+    return d, fillet, x_c, cos_1, cos_2
+
+
+def _profile(radius, depth, fillet, cos_psi, sin_psi):
+    """R(psi) [m], dR/dpsi [m/rad] and d2R/dpsi2 [m/rad^2] of the tire of unloaded ``radius``
+    with a flat spot of ``depth`` and ``fillet`` radius, at the angle psi from the flat-spot
+    centre given by its cosine and sine (any shape; see the module docstring for the branches)."""
+    d, rho, x_c, cos_1, cos_2 = _fillet_geometry(radius, depth, fillet)
+    lifted = d - rho
+    abs_sin = jnp.abs(sin_psi)
+    sign = jnp.sign(sin_psi)
+    on_flat = cos_psi >= cos_1
+    on_fillet = ~on_flat & (cos_psi > cos_2)
+    # flat: R = d / cos(psi) (cos_psi >= cos_1 > 0 there; elsewhere a safe stand-in)
+    inv_cos = 1.0 / jnp.where(on_flat, cos_psi, 1.0)
+    tan = sin_psi * inv_cos
+    flat = d * inv_cos
+    d_flat = flat * tan
+    dd_flat = flat * (inv_cos**2 + tan**2)
+    # fillet: far intersection R = p + sqrt(p^2 - k) of the ray with the fillet circle, k = |C|^2 - rho^2
+    p = x_c * abs_sin + lifted * cos_psi
+    k = (radius - rho) ** 2 - rho**2
+    disc = jnp.where(on_fillet, p**2 - k, 1.0)
+    root = jnp.sqrt(jnp.maximum(disc, 0.0))
+    inv_root = 1.0 / jnp.where(root > 0, root, 1.0)
+    dp = sign * (x_c * cos_psi - lifted * abs_sin)  # and d2p/dpsi2 = -p
+    fillet_r = p + root
+    d_fillet = dp * (1.0 + p * inv_root)
+    dd_fillet = -p * (1.0 + p * inv_root) - dp**2 * k * inv_root**3
+    radius_psi = jnp.where(on_flat, flat, jnp.where(on_fillet, fillet_r, radius))
+    slope = jnp.where(on_flat, d_flat, jnp.where(on_fillet, d_fillet, 0.0))
+    curvature = jnp.where(on_flat, dd_flat, jnp.where(on_fillet, dd_fillet, 0.0))
+    return radius_psi, slope, curvature
 
 
 def free_radius(tire: Tire, psi):
@@ -155,27 +188,7 @@ def free_radius(tire: Tire, psi):
 def free_radius_and_slope(tire: Tire, cos_psi, sin_psi):
     """The unloaded radius R(psi) [m] and its derivative dR/dpsi [m/rad], for the angle psi
     from the flat-spot centre given by its cosine and sine (any shape)."""
-    r = tire.radius
-    d, rho, x_c, cos_1, cos_2 = _fillet_geometry(tire)
-    lifted = d - rho
-    abs_sin = jnp.abs(sin_psi)
-    sign = jnp.sign(sin_psi)
-    on_flat = cos_psi >= cos_1
-    on_fillet = ~on_flat & (cos_psi > cos_2)
-    # flat: R = d / cos(psi) (cos_psi >= cos_1 > 0 there; elsewhere a safe stand-in)
-    inv_cos = 1.0 / jnp.where(on_flat, cos_psi, 1.0)
-    flat = d * inv_cos
-    d_flat = flat * sin_psi * inv_cos
-    # fillet: far intersection of the ray with the fillet circle
-    p = x_c * abs_sin + lifted * cos_psi
-    disc = jnp.where(on_fillet, p**2 - (r - rho) ** 2 + rho**2, 1.0)
-    root = jnp.sqrt(jnp.maximum(disc, 0.0))
-    fillet = p + root
-    dp = sign * (x_c * cos_psi - lifted * abs_sin)
-    d_fillet = dp * (1.0 + p / jnp.where(root > 0, root, 1.0))
-    radius = jnp.where(on_flat, flat, jnp.where(on_fillet, fillet, r))
-    slope = jnp.where(on_flat, d_flat, jnp.where(on_fillet, d_fillet, 0.0))
-    return radius, slope
+    return _profile(tire.radius, tire.flat_spot_depth, tire.flat_spot_fillet_radius, cos_psi, sin_psi)[:2]
 
 
 def ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at, level: bool = False):
@@ -210,6 +223,74 @@ def spring_deflections(tire: Tire, x_axle, z_axle, wheel_angle, elevation_at, le
     return free_radius_and_slope(tire, cos_psi, sin_psi)[0] - d
 
 
+def _springs(cos_a, sin_a, stiffness, damping, transition, radius, depth, fillet, beta, spin, d, d_rate):
+    """Per-spring state of the fan: (force f_j [N], deflection delta_j [m], its rate [m/s],
+    engagement min(delta_j/delta_c, 1) clipped at 0, in contact (f_j > 0), R'(psi_j), R''(psi_j)).
+
+    ``beta`` is the wheel angle less the flat-spot phase [rad], ``spin`` the spin rate
+    [rad/s], ``d``/``d_rate`` the ray lengths and their rates (n_springs,)."""
+    cos_b, sin_b = jnp.cos(beta), jnp.sin(beta)
+    cos_psi = cos_a * cos_b - sin_a * sin_b  # angle addition: no per-spring cos
+    sin_psi = sin_a * cos_b + cos_a * sin_b
+    radius_psi, slope, curvature = _profile(radius, depth, fillet, cos_psi, sin_psi)
+    delta, delta_rate = radius_psi - d, slope * spin - d_rate  # d psi/dt = spin
+    engaged = jnp.clip(delta * (1.0 / transition), 0.0, 1.0)
+    push = stiffness * delta + damping * engaged * delta_rate
+    touching = (delta > 0) & (push > 0)
+    return jnp.where(touching, push, 0.0), delta, delta_rate, engaged, touching, slope, curvature, (cos_psi, sin_psi)
+
+
+def _fan_sum(sin_a, cos_a, per_spring):
+    """(f_x, f_z) of per-spring forces along the rays: f_x forward, f_z up."""
+    return -jnp.sum(per_spring * sin_a), jnp.sum(per_spring * cos_a)
+
+
+@jax.custom_jvp
+def fan_forces(cos_a, sin_a, stiffness, damping, transition, radius, depth, fillet, beta, spin, d, d_rate):
+    """Axle force (f_x, f_z) [N] of the spring fan and the deflections delta_j [m]; the
+    arguments are those of `_springs` (the ray directions ``cos_a``, ``sin_a`` constants).
+
+    Differentiated by a hand-written rule (exact; `tests/test_tire.py` checks it against JAX's
+    own derivative of `_springs`): that derivative, a chain of per-spring selects, cost 4-7
+    times the forces themselves, most of a reverse-mode gradient through a run; the rule's
+    per-spring coefficients cost about one more evaluation."""
+    force, delta, *_ = _springs(cos_a, sin_a, stiffness, damping, transition, radius, depth, fillet, beta, spin, d, d_rate)
+    return (*_fan_sum(sin_a, cos_a, force), delta)
+
+
+def _fan_forces_jvp(primals, tangents):
+    cos_a, sin_a, stiffness, damping, transition, radius, depth, fillet, beta, spin, d, d_rate = primals
+    _, _, stiffness_t, damping_t, transition_t, radius_t, depth_t, fillet_t, beta_t, spin_t, d_t, d_rate_t = tangents
+    force, delta, delta_rate, engaged, touching, slope, curvature, cos_sin_psi = _springs(*primals)
+    ramp = touching & (delta < transition)  # where the damper is still engaging
+    inv_transition = 1.0 / transition
+    by_rate = jnp.where(touching, damping * engaged, 0.0)  # df/d(delta_rate)
+    by_deflection = jnp.where(touching, stiffness, 0.0) + jnp.where(ramp, damping * delta_rate * inv_transition, 0.0)
+    zero = jax.custom_derivatives.SymbolicZero
+    terms = [  # (df_j/dx, tangent of x), x unperturbed (a symbolic zero) skipped
+        (by_deflection * slope + by_rate * curvature * spin, beta_t),  # d psi_j = d beta
+        (by_rate * slope, spin_t),
+        (-by_deflection, d_t),
+        (-by_rate, d_rate_t),
+        (jnp.where(touching, delta, 0.0), stiffness_t),
+        (jnp.where(touching, engaged * delta_rate, 0.0), damping_t),
+        (-jnp.where(ramp, damping * delta_rate * delta * inv_transition**2, 0.0), transition_t),
+    ]
+    force_t = sum((coefficient * t for coefficient, t in terms if not isinstance(t, zero)), jnp.zeros_like(force))
+    delta_t = sum((c * t for c, t in ((slope, beta_t), (-1.0, d_t)) if not isinstance(t, zero)), jnp.zeros_like(delta))
+    geometry_t = (radius_t, depth_t, fillet_t)
+    if not all(isinstance(t, zero) for t in geometry_t):  # the flat spot's shape: JAX's own derivative
+        geometry = (radius, depth, fillet)
+        dense = tuple(jnp.zeros_like(p) if isinstance(t, zero) else t for p, t in zip(geometry, geometry_t))
+        _, (radius_psi_t, slope_t) = jax.jvp(lambda *g: _profile(*g, *cos_sin_psi)[:2], geometry, dense)
+        force_t = force_t + by_deflection * radius_psi_t + by_rate * spin * slope_t
+        delta_t = delta_t + radius_psi_t
+    return (*_fan_sum(sin_a, cos_a, force), delta), (*_fan_sum(sin_a, cos_a, force_t), delta_t)
+
+
+fan_forces.defjvp(_fan_forces_jvp, symbolic_zeros=True)
+
+
 def spring_forces(tire: Tire, rays, axle_rate, wheel_angle, spin_rate):
     """Ground force on the axle from the radial springs, given the ``rays`` of `ray_lengths`
     (shared by the wheels of one axle on a single-track runway).
@@ -222,18 +303,12 @@ def spring_forces(tire: Tire, rays, axle_rate, wheel_angle, spin_rate):
     d, slope, inv_den = rays
     x_rate, z_rate = axle_rate
     cos_a, sin_a = tire.spring_directions()
-    beta = wheel_angle - tire.flat_spot_phase
-    cos_b, sin_b = jnp.cos(beta), jnp.sin(beta)
-    cos_psi = cos_a * cos_b - sin_a * sin_b
-    sin_psi = sin_a * cos_b + cos_a * sin_b
-    radius, dradius = free_radius_and_slope(tire, cos_psi, sin_psi)
-    radius_rate = dradius * spin_rate  # d psi/dt = spin
     d_rate = (z_rate - slope * x_rate) * inv_den  # implicit derivative of g(d) = 0
-    delta, delta_rate = radius - d, radius_rate - d_rate
-    engaged = jnp.clip(delta * (1.0 / tire.damping_transition), 0.0, 1.0)
-    push = tire.spring_stiffness * delta + tire.spring_damping * engaged * delta_rate
-    f = jnp.where(delta > 0, jnp.maximum(push, 0.0), 0.0)
-    return -jnp.sum(f * sin_a), jnp.sum(f * cos_a), delta
+    return fan_forces(
+        jnp.asarray(cos_a), jnp.asarray(sin_a), tire.spring_stiffness, tire.spring_damping, tire.damping_transition,
+        tire.radius, tire.flat_spot_depth, tire.flat_spot_fillet_radius, wheel_angle - tire.flat_spot_phase,
+        spin_rate, d, d_rate,
+    )
 
 
 def contact_force(tire: Tire, axle, axle_rate, wheel_angle, spin_rate, elevation_at, level: bool = False):

@@ -161,6 +161,27 @@ def test_a_parameter_the_data_do_not_see_is_not_identifiable():
     assert rep.to_dict()["parameters"][1]["sigma_theta"] is None
 
 
+def test_levenberg_marquardt_stops_when_the_remaining_gain_is_statistically_negligible():
+    """Weighted residuals whose best second parameter lies at infinity (an algebraic
+    saturation: its Jacobian column decays like theta^-3 while the residual it cannot remove
+    stays). Each step still lowers the loss by more than rtol, so the relative test alone
+    creeps to the cap; the estimated distance to the minimum (the Gauss-Newton gain of the next
+    step the trust box allows) stops it once that gain is below edm, with the first parameter
+    at its optimum and the gain left below edm by construction."""
+
+    def residuals(theta):
+        return jnp.stack([theta[0] - 1.0, 2.0 - theta[1] / jnp.sqrt(1.0 + theta[1] ** 2)]), jnp.asarray(True)
+
+    creeping = least_squares(residuals, np.array([0.0, 0.0]), max_iter=30)
+    assert not creeping.converged and "cap" in creeping.message
+    res = least_squares(residuals, np.array([0.0, 0.0]), max_iter=30, edm=1e-3)
+    print(res.message, len(res.history) - 1, res.theta)
+    assert res.converged and "distance to the minimum" in res.message and len(res.history) - 1 < 15
+    assert res.theta[0] == pytest.approx(1.0, abs=1e-6)
+    # what is left to gain: at most edm, against the loss of the exact optimum (theta1 -> inf)
+    assert 0.0 <= res.loss - 0.5 < 1e-2
+
+
 def test_levenberg_marquardt_rejects_a_failing_trial_and_stops_after_repeated_failures():
     calls = {"n": 0}
 

@@ -234,3 +234,97 @@ def test_bad_tire_input_names_field_value_and_range(changes, field):
         tire(**changes)
     assert err.value.field == field
     assert "valid range" in str(err.value)
+
+
+def _fan_arguments(depth, fillet, z_axle, beta, d_rate_scale=1.0):
+    """Arguments of `jaxtaxi.tire.fan_forces` for a tire whose axle is ``z_axle`` above a level
+    runway, rolling at 35 rad/s and sinking, with the flat spot at ``beta`` from the bottom."""
+    t = tire(flat_spot_depth=depth, flat_spot_fillet_radius=fillet, spring_damping=600.0, damping_transition=0.02)
+    cos_a, sin_a = (jnp.asarray(v) for v in t.spring_directions())
+    d = z_axle / cos_a
+    d_rate = d_rate_scale * (-0.3 + 0.05 * sin_a) / cos_a
+    return (cos_a, sin_a, t.spring_stiffness, t.spring_damping, t.damping_transition, t.radius, t.flat_spot_depth,
+            t.flat_spot_fillet_radius, jnp.asarray(beta), jnp.asarray(35.0), d, d_rate)
+
+
+def _autodiff_fan(*args):
+    """The fan's forces and deflections differentiated by JAX itself (no hand-written rule)."""
+    from jaxtaxi.tire import _fan_sum, _springs
+
+    force, delta, *_ = _springs(*args)
+    return (*_fan_sum(args[1], args[0], force), delta)
+
+
+@pytest.mark.parametrize("depth, fillet, z_axle, beta, d_rate_scale", [
+    (0.012, 0.08, 0.49, 0.21, 1.0),   # fillet and flat in the contact patch, damper engaging
+    (0.04, 0.0, 0.46, 0.05, 1.0),     # sharp flat spot at the bottom, deep contact
+    (0.012, 0.08, 0.505, 1.5, 1.0),   # flat spot away: round tread, light contact (damper ramp only)
+    (0.012, 0.08, 0.49, -0.12, -10.0),  # fast extension: the damper pulls some springs off (clipped)
+])
+def test_fan_force_rule_equals_jax_derivative(depth, fillet, z_axle, beta, d_rate_scale):
+    """The hand-written JVP of `fan_forces` (forward mode) and its transpose (reverse mode)
+    equal JAX's own derivative of the per-spring expression, for random tangents of every
+    input, in contact regimes that exercise each branch."""
+    from jaxtaxi.tire import _springs, fan_forces
+
+    args = _fan_arguments(depth, fillet, z_axle, beta, d_rate_scale)
+    force, delta, _, engaged, touching, *_ = _springs(*args)
+    assert int(touching.sum()) > 0 and int((~touching).sum()) > 0  # a contact edge in the patch
+    if d_rate_scale < 0:
+        assert int(((delta > 0) & ~touching).sum()) > 0  # springs in contact that the damper clips
+    rng = np.random.default_rng(int(1e3 * z_axle))
+    for trial in range(3):
+        tangents = tuple(jnp.zeros_like(a) if i < 2 else jnp.asarray(rng.standard_normal(np.shape(a)) * 1e-2)
+                         for i, a in enumerate(args))
+        primal, ours = jax.jvp(fan_forces, args, tangents)
+        reference_primal, theirs = jax.jvp(_autodiff_fan, args, tangents)
+        for a, b in zip(primal, reference_primal):
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+        for a, b in zip(ours, theirs):
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-10, atol=1e-10 * float(np.abs(b).max() + 1))
+    cotangents = (jnp.asarray(1.3), jnp.asarray(-0.7), jnp.asarray(rng.standard_normal(51)))
+    ours = jax.vjp(fan_forces, *args)[1](cotangents)
+    theirs = jax.vjp(_autodiff_fan, *args)[1](cotangents)
+    for i, (a, b) in enumerate(zip(ours, theirs)):
+        if i >= 2:  # the ray directions are constants
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-10, atol=1e-10 * float(np.abs(b).max() + 1))
+
+
+def test_fan_force_rule_skips_unperturbed_inputs_and_handles_a_round_tire():
+    """Only perturbed inputs enter the rule (a gradient w.r.t. the stiffness alone is the sum
+    of delta_j along the rays in contact), and a round tire's derivatives w.r.t. its flat-spot
+    depth and radius are finite and equal one-sided differences (depth >= 0)."""
+    from jaxtaxi.tire import _springs, fan_forces
+
+    args = _fan_arguments(0.012, 0.08, 0.49, 0.21)
+    force, delta, _, _, touching, *_ = _springs(*args)
+    by_stiffness = jax.grad(lambda k: fan_forces(*args[:2], k, *args[3:])[1])(args[2])
+    assert float(by_stiffness) == pytest.approx(float(jnp.sum(jnp.where(touching, delta, 0.0) * args[0])), rel=1e-12)
+    round_args = list(_fan_arguments(0.0, 0.0, 0.49, 0.0))  # the centre spring at psi = 0, the others 2 deg apart
+
+    def vertical(radius, depth):
+        return fan_forces(*round_args[:5], radius, depth, *round_args[7:])[1]
+
+    by_radius, by_depth = jax.grad(vertical, argnums=(0, 1))(round_args[5], round_args[6])
+    h = 1e-7
+    fd_radius = (vertical(round_args[5] + h, 0.0) - vertical(round_args[5] - h, 0.0)) / (2 * h)
+    fd_depth = (vertical(round_args[5], h) - vertical(round_args[5], 0.0)) / h
+    assert np.isfinite(float(by_radius)) and np.isfinite(float(by_depth))
+    assert float(by_radius) == pytest.approx(float(fd_radius), rel=1e-6)
+    assert float(by_depth) < 0 and float(by_depth) == pytest.approx(float(fd_depth), rel=1e-4)
+
+
+def test_profile_curvature_equals_the_derivative_of_its_slope():
+    """d2R/dpsi2 of `jaxtaxi.tire._profile` (used by the derivative rule) against central
+    differences of its slope dR/dpsi, on the flat, both fillets and the tread."""
+    from jaxtaxi.tire import _profile
+
+    psi = np.concatenate([np.linspace(-0.6, -0.01, 300), np.linspace(0.01, 0.6, 300)])
+    for depth, fillet in ((0.012, 0.08), (0.04, 0.0), (0.04, 0.3)):
+        slope = lambda p: _profile(0.515, depth, fillet, jnp.cos(p), jnp.sin(p))[1]  # noqa: E731
+        curvature = np.asarray(_profile(0.515, depth, fillet, jnp.cos(psi), jnp.sin(psi))[2])
+        h = 1e-6
+        fd = (np.asarray(slope(psi + h)) - np.asarray(slope(psi - h))) / (2 * h)
+        keep = np.abs(np.asarray(slope(psi + h)) - np.asarray(slope(psi - h))) < 1e-3  # not astride a junction
+        assert keep.mean() > 0.95 and np.abs(curvature).max() > 0.1
+        np.testing.assert_allclose(curvature[keep], fd[keep], rtol=1e-5, atol=1e-6)

@@ -53,6 +53,10 @@ DEFAULT_BOUNDS = (1e-3, 0.9)
 DEFAULT_INITIAL = 0.015
 MODEL_ERROR_FLOOR = 0.02
 """Relative scatter added to every feature's expected scatter (numerical and model error)."""
+CONVERGED_EDM = 1e-3
+"""Levenberg-Marquardt stops when the residuals' chi-square/2 can fall by no more than this
+(`jaxtaxi.fit.optimize.least_squares` ``edm``): every residual is weighted by its expected
+scatter, so smaller gains move the ratios by a few hundredths of their uncertainty."""
 SPEED_TOLERANCE = 0.02
 """Largest deviation of a speed column from a straight line, as a fraction of its mean."""
 
@@ -345,8 +349,8 @@ def fit_damping(
 
     residuals = problem.residuals()
     if method == "lm":
-        result = least_squares(residuals, theta0, max_iter=max_iter, names=names, to_values=to_values,
-                               progress=progress)
+        result = least_squares(residuals, theta0, max_iter=max_iter, edm=CONVERGED_EDM, names=names,
+                               to_values=to_values, progress=progress)
     elif method in ("lbfgs", "adam"):
         loss = lambda th: 0.5 * jnp.sum(residuals(th)[0] ** 2)  # noqa: E731
         result = minimize(loss, theta0, method=method, max_iter=max_iter, names=names, to_values=to_values,

@@ -284,6 +284,24 @@ def minimize(
     return OptimizeResult(np.asarray(best_theta), float(best_loss), len(history) - 1, converged, message, finite, history)
 
 
+def _box_decrement(a, grad, max_step: float) -> float:
+    """Decrease of 0.5*|r|^2 that the Gauss-Newton model (Hessian ``a``, gradient ``grad``)
+    predicts for the best multiple (at most 1) of its step held to the trust box |delta_i| <=
+    ``max_step``.
+
+    Without the box the decrement g^T A^+ g / 2 of a parameter saturating at a bound (logit or
+    log transform: its Jacobian column vanishes like its gradient) stays at (r . j/|j|)^2 / 2,
+    however far it has gone, and the fit would creep towards the bound until the iteration
+    cap; a step the box allows gains almost nothing there.
+    """
+    step = np.clip(np.linalg.lstsq(a, -grad, rcond=1e-12)[0], -max_step, max_step)
+    slope, curvature = float(grad @ step), float(step @ a @ step)
+    if slope >= 0.0:  # the clipped step is no descent direction: fall back on the free step's decrement
+        return 0.5 * float(grad @ np.linalg.lstsq(a, grad, rcond=1e-12)[0])
+    alpha = 1.0 if curvature <= 0.0 else min(1.0, -slope / curvature)
+    return -(alpha * slope + 0.5 * alpha**2 * curvature)
+
+
 def least_squares(
     residuals: Callable,
     theta0,
@@ -292,6 +310,7 @@ def least_squares(
     rtol: float = 1e-6,
     gtol: float = 1e-8,
     xtol: float = 1e-6,
+    edm: float = 0.0,
     fd_step: float = 1e-5,
     damping: float = 1e-3,
     max_step: float = 3.0,
@@ -308,8 +327,15 @@ def least_squares(
       or a `SplitResiduals`, whose simulation is evaluated on n_simulated + 1 points.
     - ``theta0``: start (n,).
     - ``max_iter``: cap on accepted plus rejected steps; ``rtol``: stop when an accepted step
-      changes the loss by less than this fraction; ``gtol``: on the gradient 2-norm |J^T r|;
-      ``xtol``: on a step shorter than ``xtol * (|theta| + xtol)``.
+      changes the loss by less than this fraction and the Gauss-Newton model predicts no more
+      from the next step the trust box allows (`_box_decrement`); ``gtol``: on the gradient
+      2-norm |J^T r|;
+      ``xtol``: on a step shorter than ``xtol * (|theta| + xtol)``; ``edm``: for residuals
+      weighted by their standard deviations (the loss is half the chi-square), stop when the
+      estimated distance to the minimum, the decrease the Gauss-Newton model predicts for the
+      next step the trust box allows, is at most ``edm`` (MINUIT's criterion: 1e-3 leaves each
+      parameter within about sqrt(2e-3) = 0.045 standard deviations of the optimum, so the fit
+      does not chase statistically meaningless gains; 0: off).
     - ``fd_step``: forward-difference step in theta; ``damping``: initial Marquardt lambda;
       ``max_step``: largest change of any theta component in one step (a box trust region;
       log/logit units).
@@ -338,6 +364,9 @@ def least_squares(
             message, converged = f"gradient norm {gnorm:.3g} <= gtol {gtol:g}", True
             break
         a = jac.T @ jac
+        if edm > 0.0 and (distance := _box_decrement(a, grad, max_step)) <= edm:
+            message, converged = f"estimated distance to the minimum {distance:.3g} <= edm {edm:g}", True
+            break
         # Moré's (MINPACK) scaling: the largest diagonal seen so far, so a parameter that
         # saturates at a bound (its column vanishes) cannot take the whole trust radius
         scale = np.maximum(scale, np.diag(a))
@@ -393,9 +422,8 @@ def least_squares(
             if progress is not None:
                 progress(it, loss, float(np.linalg.norm(grad)))
             # converged when the accepted step changed the loss by less than rtol and the
-            # Gauss-Newton model predicts no more than that from a full step (the decrement)
-            a_new = jac.T @ jac
-            decrement = 0.5 * float(grad @ np.linalg.lstsq(a_new, grad, rcond=1e-12)[0])
+            # Gauss-Newton model predicts no more than that from the next step it may take
+            decrement = _box_decrement(jac.T @ jac, grad, max_step)
             if change <= rtol and decrement <= rtol * max(loss, 1e-300):
                 message, converged = f"relative loss change {change:.3g} <= rtol {rtol:g}", True
                 break
