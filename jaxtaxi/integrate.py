@@ -172,7 +172,7 @@ def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "re
     A `jax.lax.scan` over the output intervals, each an inner scan over its steps. The results
     are those of `diffrax.diffeqsolve` with a constant step size to round-off, faster forward
     and in reverse mode, which skips diffeqsolve's checkpointed while loop and its recompute
-    of every step (`benchmarks/bench_taxi.py`: the gradient about 4 times the forward run).
+    of every step (`benchmarks/bench_taxi.py`: the gradient about 3 times the forward run).
     Reverse mode goes through diffrax's checkpointed loop over the stages inside each step (a
     custom VJP that keeps the stage states and recomputes each stage's linearisation); with
     ``recompute`` each output interval is checkpointed too (`jax.checkpoint`: only the state

@@ -34,6 +34,13 @@ and fillet 0 <= rho <= d; as h -> 0 the flat and fillets shrink to nothing.
 Unbalance: a mass-radius product m*e at material angle ``unbalance_phase`` gives a rotating
 force m*e*Omega^2 (plus m*e*Omega_dot while the speed changes) on the axle.
 
+Derivatives: `fan_forces` sums the springs with a hand-written forward-mode rule (JAX
+transposes it for reverse mode), built from the per-spring derivatives df_j/d(delta_j) and
+df_j/d(delta_j rate) and the profile's R'(psi) and R''(psi); JAX's own derivative of the
+chain of per-spring selects cost 4-7 times the forces, most of a gradient through a run.
+The rule is exact (a test compares it with JAX's derivative in every contact regime) and
+skips the inputs that are not differentiated.
+
 Rolling radius: given (``rolling_radius``), or, with ``rolling_radius_law = "static-load"``,
 the effective rolling radius of an aircraft tire R_e = R - delta_s/3 at the static
 deflection delta_s under the wheel's static load (Smiley & Horne, NASA TR R-64 / TN 4110,
@@ -215,23 +222,24 @@ def ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at, level: bool = False)
 def spring_deflections(tire: Tire, x_axle, z_axle, wheel_angle, elevation_at, level: bool = False):
     """Signed radial deflections delta_j = R(psi_j) - d_j [m], shape (n_springs,)."""
     cos_a, sin_a = tire.spring_directions()
-    beta = wheel_angle - tire.flat_spot_phase
-    cos_b, sin_b = jnp.cos(beta), jnp.sin(beta)
-    cos_psi = cos_a * cos_b - sin_a * sin_b  # angle addition: no per-spring cos
-    sin_psi = sin_a * cos_b + cos_a * sin_b
     d = ray_lengths(cos_a, sin_a, x_axle, z_axle, elevation_at, level)[0]
-    return free_radius_and_slope(tire, cos_psi, sin_psi)[0] - d
+    return free_radius_and_slope(tire, *_material_angles(cos_a, sin_a, wheel_angle - tire.flat_spot_phase))[0] - d
+
+
+def _material_angles(cos_a, sin_a, beta):
+    """(cos psi_j, sin psi_j) of psi_j = alpha_j + ``beta`` by angle addition (no per-spring cos)."""
+    cos_b, sin_b = jnp.cos(beta), jnp.sin(beta)
+    return cos_a * cos_b - sin_a * sin_b, sin_a * cos_b + cos_a * sin_b
 
 
 def _springs(cos_a, sin_a, stiffness, damping, transition, radius, depth, fillet, beta, spin, d, d_rate):
     """Per-spring state of the fan: (force f_j [N], deflection delta_j [m], its rate [m/s],
-    engagement min(delta_j/delta_c, 1) clipped at 0, in contact (f_j > 0), R'(psi_j), R''(psi_j)).
+    engagement min(delta_j/delta_c, 1) clipped at 0, in contact (f_j > 0), R'(psi_j),
+    R''(psi_j), (cos psi_j, sin psi_j)).
 
     ``beta`` is the wheel angle less the flat-spot phase [rad], ``spin`` the spin rate
     [rad/s], ``d``/``d_rate`` the ray lengths and their rates (n_springs,)."""
-    cos_b, sin_b = jnp.cos(beta), jnp.sin(beta)
-    cos_psi = cos_a * cos_b - sin_a * sin_b  # angle addition: no per-spring cos
-    sin_psi = sin_a * cos_b + cos_a * sin_b
+    cos_psi, sin_psi = _material_angles(cos_a, sin_a, beta)
     radius_psi, slope, curvature = _profile(radius, depth, fillet, cos_psi, sin_psi)
     delta, delta_rate = radius_psi - d, slope * spin - d_rate  # d psi/dt = spin
     engaged = jnp.clip(delta * (1.0 / transition), 0.0, 1.0)
@@ -250,10 +258,8 @@ def fan_forces(cos_a, sin_a, stiffness, damping, transition, radius, depth, fill
     """Axle force (f_x, f_z) [N] of the spring fan and the deflections delta_j [m]; the
     arguments are those of `_springs` (the ray directions ``cos_a``, ``sin_a`` constants).
 
-    Differentiated by a hand-written rule (exact; `tests/test_tire.py` checks it against JAX's
-    own derivative of `_springs`): that derivative, a chain of per-spring selects, cost 4-7
-    times the forces themselves, most of a reverse-mode gradient through a run; the rule's
-    per-spring coefficients cost about one more evaluation."""
+    Differentiated by a hand-written rule (see the module docstring; `tests/test_tire.py`
+    checks it against JAX's own derivative of `_springs`)."""
     force, delta, *_ = _springs(cos_a, sin_a, stiffness, damping, transition, radius, depth, fillet, beta, spin, d, d_rate)
     return (*_fan_sum(sin_a, cos_a, force), delta)
 
