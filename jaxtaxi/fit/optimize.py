@@ -329,8 +329,7 @@ def least_squares(
     - ``max_iter``: cap on accepted plus rejected steps; ``rtol``: stop when an accepted step
       changes the loss by less than this fraction and the Gauss-Newton model predicts no more
       from the next step the trust box allows (`_box_decrement`); ``gtol``: on the gradient
-      2-norm |J^T r|;
-      ``xtol``: on a step shorter than ``xtol * (|theta| + xtol)``; ``edm``: for residuals
+      2-norm |J^T r|; ``xtol``: on a step shorter than ``xtol * (|theta| + xtol)``; ``edm``: for residuals
       weighted by their standard deviations (the loss is half the chi-square), stop when the
       estimated distance to the minimum, the decrease the Gauss-Newton model predicts for the
       next step the trust box allows, is at most ``edm`` (MINUIT's criterion: 1e-3 leaves each
