@@ -48,7 +48,6 @@ def worker(precision: str, members: list[int], duration: float, out: Path) -> No
     import jaxtaxi as jt
     from jaxtaxi.sweep.batch import batched_solve
 
-    jax.config.update("jax_enable_x64", precision == "float64")  # importing jaxtaxi's helpers must not flip it
     device = jax.devices()[0]
     model = jt.load_case(jt.example_case_path()).model
     runway = jt.Runway.flat_for(model, jt.Maneuver.constant(25.0, duration))
@@ -137,11 +136,12 @@ def main():
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
         results = {p: run_worker(p, members, duration, folder) for p in ("float64", "float32")}
-        cpu = {p: run_worker(p, [CPU_MEMBERS], duration, folder, cpu=True) for p in ("float64", "float32")}
+        on_cpu = results["float64"]["platform"] == "cpu"
+        cpu = {} if on_cpu else {p: run_worker(p, [CPU_MEMBERS], duration, folder, cpu=True) for p in results}
         print(f"device: {results['float64']['device']} ({results['float64']['platform']}); "
               f"example aircraft, {duration:g} s per member at 1024 Hz output, fixed 1/2048 s")
-        if results["float64"]["platform"] == "cpu":
-            print("  (no accelerator here: the 'device' rows are the CPU as well)")
+        if on_cpu:
+            print("  (no accelerator here: the 'device' rows are the CPU, and there is no crossover to find)")
         print(f"{'precision':>9} {'members':>8} {'compile':>8} {'wall':>9} {'members/s':>10} {'sim s/s per member':>19} "
               f"{'peak memory':>12} {'per member':>11}")
         for p, summary in results.items():
@@ -151,9 +151,7 @@ def main():
                 memory = (f"{peak / 1e9:9.2f} GB", f"{peak / r['members'] / 1e6:8.2f} MB") if peak else ("n/a", "n/a")
                 print(f"{p:>9} {r['members']:>8} {r['compile_s']:7.1f}s {r['wall_s']:8.3f}s {1 / per:10.1f} "
                       f"{duration / per:19.1f} {memory[0]:>12} {memory[1]:>11}" + ("" if r["finite"] else "  NON-FINITE"))
-        for p in results:
-            if results[p]["platform"] == "cpu":
-                break
+        for p in cpu:
             cpu_row = cpu[p]["rows"][0]
             cpu_per = cpu_row["wall_s"] / cpu_row["members"]
             print(f"{p}: host CPU, {CPU_MEMBERS} members: {1 / cpu_per:.1f} members/s; the device overtakes it from "

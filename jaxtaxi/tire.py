@@ -144,7 +144,7 @@ class Tire(eqx.Module):
 
 
 def _fillet_geometry(radius, depth, fillet):
-    """(d, rho, x_c, cos psi_1, cos psi_2) of the flat spot (see the module docstring)."""
+    """(d, x_c, cos psi_1, cos psi_2) of the flat spot (see the module docstring)."""
     d = radius - depth
     lifted = d - fillet
     square = (radius - fillet) ** 2 - lifted**2
@@ -152,14 +152,15 @@ def _fillet_geometry(radius, depth, fillet):
     x_c = jnp.where(positive, jnp.sqrt(jnp.where(positive, square, 1.0)), 0.0)
     cos_1 = d / jnp.sqrt(x_c**2 + d**2)
     cos_2 = lifted / (radius - fillet)
-    return d, fillet, x_c, cos_1, cos_2
+    return d, x_c, cos_1, cos_2
 
 
 def _profile(radius, depth, fillet, cos_psi, sin_psi):
     """R(psi) [m], dR/dpsi [m/rad] and d2R/dpsi2 [m/rad^2] of the tire of unloaded ``radius``
     with a flat spot of ``depth`` and ``fillet`` radius, at the angle psi from the flat-spot
     centre given by its cosine and sine (any shape; see the module docstring for the branches)."""
-    d, rho, x_c, cos_1, cos_2 = _fillet_geometry(radius, depth, fillet)
+    d, x_c, cos_1, cos_2 = _fillet_geometry(radius, depth, fillet)
+    rho = fillet
     lifted = d - rho
     abs_sin = jnp.abs(sin_psi)
     sign = jnp.sign(sin_psi)
