@@ -3,6 +3,7 @@ solved by jaxtaxi and written as Nastran would (see ``sol103_runs``), then read 
 case-file route and compared with the BDF route and with the deck's own static flexibility."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -84,8 +85,12 @@ def test_wrong_wtmass_is_caught_by_the_rigid_modes(normal_run, tmp_path):
     (tmp_path / "run.op2").write_bytes((normal_run / "run.op2").read_bytes())
     text = (normal_run / "run.f06").read_text()
     (tmp_path / "run.f06").write_text("\n".join(line for line in text.splitlines() if "WTMASS" not in line))
-    with pytest.raises(NastranInputError, match=r"rigid-body modes' generalised masses.*WTMASS = 1\b.*\[4.0, 4.0"):
+    with pytest.raises(NastranInputError, match=r"rigid-body modes' generalised masses.*WTMASS = 1\b") as caught:
         modal_model(read_sol103(tmp_path / "run.op2", tmp_path / "run.f06", example_case_path("gbj18.bdf")))
+    listed = re.search(r"are \[([^\]]*)\]", str(caught.value))
+    assert listed, str(caught.value)
+    # the run's WTMASS is 0.25, so reading it with WTMASS = 1 makes them 1 / 0.25 (to round-off)
+    np.testing.assert_allclose([float(v) for v in listed.group(1).split(",")], 1 / WTMASS, rtol=1e-5)
 
 
 @pytest.fixture(scope="module")
