@@ -31,6 +31,7 @@ from .constants import MIN_SAMPLE_RATE
 from .equilibrium import equilibrium, static_equilibrium
 from .errors import ParameterError, check_positive
 from .failures import raise_failure
+from .fixed_step import fixed_steps
 from .interrupts import RunInterrupted, deferred_sigint
 from .maneuver import Maneuver
 from .model import TaxiModel, TaxiState, check_channels, outputs, vector_field
@@ -42,7 +43,8 @@ from .statics import resolve_rolling_radius
 
 
 class SolverOptions(eqx.Module):
-    """How to integrate (diffrax Tsit5 in every case; see README "Solver choice").
+    """How to integrate (Tsit5 in every case: diffrax's `diffeqsolve` when adaptive, its tableau
+    in `jaxtaxi.fixed_step` at fixed steps; see README "Solver choice").
 
     - ``method``: ``"fixed"`` (default: constant steps) or ``"adaptive"`` (error-controlled
       steps, PID controller).
@@ -59,14 +61,14 @@ class SolverOptions(eqx.Module):
       composition of a vmapped batch).
     - ``max_steps``: step budget of an adaptive solve.
     - ``adjoint``: ``"reverse"`` (default, for `jax.grad`) or ``"forward"`` (for `jax.jvp` /
-      `jax.jacfwd`, cheaper with few parameters). Fixed steps are a `jax.lax.scan` (see
-      `_fixed_steps`) that JAX differentiates in either mode; an adaptive solve uses diffrax's
+      `jax.jacfwd`, cheaper with few parameters). Fixed steps (`jaxtaxi.fixed_step`) have a
+      blockwise reverse-mode adjoint, about 2.7 forward runs; an adaptive solve uses diffrax's
       `RecursiveCheckpointAdjoint` (with ``checkpoints``, default 4096) or `ForwardMode`.
-    - ``recompute``: fixed steps, reverse mode: False (default) keeps the seven stage states of
-      every step (8 * 7 * n_state bytes a step: 4.6 MB per simulated second for the example
-      aircraft at 1/2048 s); True keeps only the state at every output sample and recomputes
-      one output interval at a time in the backward pass (about 1.3 times as long, for long
-      runs of large models or wide vmapped gradients).
+    - ``recompute``: fixed steps, reverse mode: False (default) keeps the six new stage states
+      of every step (8 * 6 * n_state bytes a step: 3.9 MB per simulated second for the example
+      aircraft at 1/2048 s); True keeps only the state at every block of about 16 steps and
+      replays each block in the backward pass (about 1.4 times as long, for long runs of large
+      models or wide vmapped gradients).
 
     `SolverOptions.accurate()` is the verification preset (fixed 1/4096 s).
     """
@@ -145,7 +147,7 @@ def _segment(model, runway, maneuver, y0: TaxiState, ts, channels, solver: Solve
         return y if channels is None else outputs(t, y, *args, channels)
 
     if solver.method == "fixed":
-        saved, final = _fixed_steps(args, y0, ts, n_steps, save, solver.adjoint, solver.recompute)
+        saved, final = fixed_steps(vector_field, args, y0, ts, n_steps, save, solver.adjoint, solver.recompute)
         return saved, final, diffrax.RESULTS.successful
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(vector_field),
@@ -163,50 +165,6 @@ def _segment(model, runway, maneuver, y0: TaxiState, ts, channels, solver: Solve
     )
     saved, final = sol.ys
     return saved, jax.tree.map(lambda a: a[-1], final), sol.result
-
-
-def _fixed_steps(args, y0: TaxiState, ts, n_steps: int, save, adjoint: str = "reverse", recompute: bool = False):
-    """Tsit5 (diffrax's step) at n_steps constant steps from ts[0] to ts[-1], the same number
-    between every two output times; returns (``save`` at every ts, final state).
-
-    A `jax.lax.scan` over the output intervals, each an inner scan over its steps. The results
-    are those of `diffrax.diffeqsolve` with a constant step size to round-off, faster forward
-    and in reverse mode, which skips diffeqsolve's checkpointed while loop and its recompute
-    of every step (`benchmarks/bench_taxi.py`: the gradient about 3 times the forward run).
-    Reverse mode goes through diffrax's checkpointed loop over the stages inside each step (a
-    custom VJP that keeps the stage states and recomputes each stage's linearisation); with
-    ``recompute`` each output interval is checkpointed too (`jax.checkpoint`: only the state
-    at every output time is kept). With ``adjoint="forward"`` the stage loop is a plain loop,
-    which has a forward-mode rule.
-    """
-    n_intervals = ts.shape[0] - 1
-    per_interval = n_steps // n_intervals
-    if per_interval * n_intervals != n_steps:
-        raise AssertionError((n_steps, n_intervals))
-    term = diffrax.ODETerm(vector_field)
-    tsit5 = diffrax.Tsit5(scan_kind=None if adjoint == "reverse" else "lax")
-    first_step = (ts[1] - ts[0]) / per_interval
-    fsal = tsit5.init(term, ts[0], ts[0] + first_step, y0, args)
-
-    def interval(carry, bounds):
-        t_a, t_b = bounds
-        h = (t_b - t_a) / per_interval
-
-        def step(carry, t):
-            y, solver_state = carry
-            y, _, _, solver_state, _ = tsit5.step(term, t, t + h, y, args, solver_state, made_jump=False)
-            return (y, solver_state), None
-
-        carry, _ = jax.lax.scan(step, carry, t_a + h * jnp.arange(per_interval, dtype=float))
-        return carry, save(t_b, carry[0], args)
-
-    if recompute:
-        interval = jax.checkpoint(interval)
-
-    (y1, _), saved = jax.lax.scan(interval, (y0, fsal), (ts[:-1], ts[1:]))
-    first = save(ts[0], y0, args)
-    saved = jax.tree.map(lambda a, b: jnp.concatenate([a[None], b]), first, saved)
-    return saved, y1
 
 
 def steps_per_sample(output_rate: float, solver: SolverOptions) -> int:

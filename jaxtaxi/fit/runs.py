@@ -130,4 +130,7 @@ def simulate_runs(model: TaxiModel, runs: RunSet, channels=("pilot_az",)):
         ok = (result == diffrax.RESULTS.successful) & jnp.all(jnp.isfinite(kept["pilot_az"]))
         return kept, ok
 
+    if runs.n_runs == 1:  # one run is not vmapped: a batch of one slows the reverse pass (bench_fit.py)
+        kept, ok = one(*jax.tree.map(lambda a: a[0], (runs.maneuvers, runs.runways)))
+        return jax.tree.map(lambda a: a[None], (kept, ok))
     return jax.vmap(one)(runs.maneuvers, runs.runways)
