@@ -179,13 +179,13 @@ def fixed_steps(vector_field, args, y0, ts, n_steps: int, save, adjoint: str = "
         return (y, k), jax.vmap(lambda t, y: save(t, unravel(y), args))(t_out, states)
 
     carry = (flat0, field(ts[0], flat0, args))
-    carry, saved = jax.lax.scan(
-        lambda c, x: run(c, *x), carry, (ts[0 : n_blocks * per_block : per_block], ts[1 : n_blocks * per_block + 1].reshape(n_blocks, per_block))
-    )
+    whole = n_blocks * per_block  # output intervals in whole blocks
+    starts, outs = ts[0:whole:per_block], ts[1 : whole + 1].reshape(n_blocks, per_block)
+    carry, saved = jax.lax.scan(lambda c, x: run(c, *x), carry, (starts, outs))
     saved = jax.tree.map(lambda a: a.reshape((-1,) + a.shape[2:]), saved)
     parts = [jax.tree.map(lambda a: a[None], save(ts[0], y0, args)), saved]
     if rest:
-        carry, tail = run(carry, ts[n_blocks * per_block], ts[n_blocks * per_block + 1 :])
+        carry, tail = run(carry, ts[whole], ts[whole + 1 :])
         parts.append(tail)
     saved = jax.tree.map(lambda *a: jnp.concatenate(a), *parts)
     return saved, unravel(carry[0])
