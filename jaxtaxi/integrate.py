@@ -67,7 +67,7 @@ class SolverOptions(eqx.Module):
     - ``recompute``: fixed steps, reverse mode: False (default) keeps the six new stage states
       of every step (8 * 6 * n_state bytes a step: 3.9 MB per simulated second for the example
       aircraft at 1/2048 s); True keeps only the state at every block of about 16 steps and
-      replays each block in the backward pass (about 1.4 times as long, for long runs of large
+      replays each block in the backward pass (about 1.6 times as long, for long runs of large
       models or wide vmapped gradients).
 
     `SolverOptions.accurate()` is the verification preset (fixed 1/4096 s).
