@@ -82,13 +82,18 @@ def _run_block(field, t_a, h, n_steps, y, k1, args):
     return y, k, states
 
 
+def _saved_states(states, stride):
+    """The state after every ``stride``-th step, from the stage states (n_steps, 6, n_state)."""
+    return states[stride - 1 :: stride, -1]
+
+
 def _plain_block(start, field, t_a, h, n_steps, stride, recompute):
     """A block for forward mode and plain runs: (final state, its derivative, the state after
     every ``stride``-th step)."""
     del recompute
     y, k1, args = start
     y, k, states = _run_block(field, t_a, h, n_steps, y, k1, args)
-    return y, k, states[stride - 1 :: stride, -1]
+    return y, k, _saved_states(states, stride)
 
 
 @eqx.filter_custom_vjp
@@ -103,7 +108,7 @@ def _block_fwd(perturbed, start, field, t_a, h, n_steps, stride, recompute):
     y, k1, args = start
     y, k, states = _run_block(field, t_a, h, n_steps, y, k1, args)
     kept = None if recompute else states
-    return (y, k, states[stride - 1 :: stride, -1]), kept
+    return (y, k, _saved_states(states, stride)), kept
 
 
 @_block.def_bwd

@@ -40,15 +40,19 @@ def _runway():
     return sinusoid_profile(iso8608("D"), 120.0, 0.125, wavelengths=(0.5, 100.0), seed=3, start=-30.0)
 
 
-def _loss(diff, static, ts, n_steps, adjoint, recompute):
+def _loss(diff, static, ts, n_steps, adjoint):
     model, surface, maneuver = eqx.combine(diff, static)
     model = resolve_rolling_radius(model)
     y0, _ = static_equilibrium(model, surface, maneuver.start_distance)
     save = lambda t, y, args: outputs(t, y, *args, CHANNELS)  # noqa: E731
-    saved, final = fixed_steps(vector_field, (model, surface, maneuver), y0, ts, n_steps, save, adjoint, recompute)
+    saved, final = fixed_steps(vector_field, (model, surface, maneuver), y0, ts, n_steps, save, adjoint)
     weights = jax.random.normal(jax.random.PRNGKey(0), (len(ts),))
     total = sum(jnp.sum(weights[:, None] * a.reshape(len(ts), -1)) / jnp.max(jnp.abs(a)) for a in saved.values())
     return total + sum(jnp.sum(leaf) for leaf in jax.tree.leaves(final))
+
+
+_DUFFING_ARGS = {"k": np.array(40.0), "c": np.array(0.3), "a": np.array([5.0, 20.0]), "force": np.array([3.0, 7.0])}
+_DUFFING_Y0 = {"x": np.array([0.1, -0.2]), "v": np.array([0.0, 0.5])}
 
 
 def _duffing(t, y, args):
@@ -74,8 +78,7 @@ def test_blockwise_adjoint_equals_jax_derivative_on_an_oscillator(intervals, ste
     """The custom VJP of every block against JAX's own reverse-mode derivative of the plain
     scan of the same steps, w.r.t. every parameter and the initial state, through the saved
     outputs and the final state; and the gradient is the derivative (central differences)."""
-    args = {"k": jnp.array(40.0), "c": jnp.array(0.3), "a": jnp.array([5.0, 20.0]), "force": jnp.array([3.0, 7.0])}
-    y0 = {"x": jnp.array([0.1, -0.2]), "v": jnp.array([0.0, 0.5])}
+    args, y0 = _DUFFING_ARGS, _DUFFING_Y0
     ts = jnp.arange(intervals + 1, dtype=float) / 64.0
     n_steps = intervals * steps_per_interval
 
@@ -116,7 +119,7 @@ def test_blockwise_adjoint_equals_jax_derivative_on_the_taxi_model():
     diff, static = eqx.partition(tree, spec)
 
     def grad(adjoint):
-        return jax.jit(jax.grad(lambda d: _loss(d, static, ts, n_steps, adjoint, False)))(diff)
+        return jax.jit(jax.grad(lambda d: _loss(d, static, ts, n_steps, adjoint)))(diff)
 
     ours, jax_own = grad("reverse"), grad("forward")  # the plain scan, differentiated by JAX in reverse mode
     pairs = list(zip(jax.tree.leaves(ours), jax.tree.leaves(jax_own), strict=True))
@@ -130,8 +133,7 @@ def test_blockwise_adjoint_equals_jax_derivative_on_the_taxi_model():
 def test_forward_values_do_not_depend_on_the_block_layout():
     """The same steps grouped as many short output intervals a block and as one long interval
     a block give the same states to round-off."""
-    args = {"k": jnp.array(40.0), "c": jnp.array(0.3), "a": jnp.array([5.0, 20.0]), "force": jnp.array([3.0, 7.0])}
-    y0 = {"x": jnp.array([0.1, -0.2]), "v": jnp.array([0.0, 0.5])}
+    args, y0 = _DUFFING_ARGS, _DUFFING_Y0
     save = lambda t, y, args: y  # noqa: E731
     per_block = BLOCK_STEPS // 2
     fine = jnp.arange(8 * per_block + 3, dtype=float) / 512.0  # 2 steps an interval: blocks of 8 intervals and a tail
