@@ -106,10 +106,11 @@ def test_simulate_stops_between_segments_on_ctrl_c_and_returns_them(tmp_path, mo
 
 
 @pytest.mark.slow
-def test_ctrl_c_during_a_run_keeps_the_finished_segments_as_a_partial_file(tmp_path):
+def test_ctrl_c_during_a_run_keeps_the_finished_segments_as_a_partial_file_beside_a_complete_one(tmp_path):
     from jaxtaxi.results import read_run
 
     case = tiny_case(tmp_path)
+    (tmp_path / "run.npz").write_bytes(b"an earlier complete run")
     cmd = Command(["simulate", case, "--speed", "18", "--duration", "40", "--output-rate", "256", "--out", "run.npz"],
                   tmp_path)
     cmd.wait_for("1/8")  # the first 5 s segment is done
@@ -117,13 +118,14 @@ def test_ctrl_c_during_a_run_keeps_the_finished_segments_as_a_partial_file(tmp_p
     code, out, err = cmd.finish()
     assert code == 130, err
     assert "Traceback" not in err and out == ""
-    run = read_run(tmp_path / "run.npz")
+    assert (tmp_path / "run.npz").read_bytes() == b"an earlier complete run"
+    run = read_run(tmp_path / "run.partial.npz")
     reached = run.meta["interrupted_at_s"]
     assert run.meta["partial"] is True and 5.0 <= reached < 40.0
-    assert f"interrupted at t = {reached:g} s; the {reached:g} s integrated are in run.npz (marked partial)" in err
+    assert f"interrupted at t = {reached:g} s; the {reached:g} s integrated are in run.partial.npz (marked partial)" in err
     assert run.time[-1] == reached and run.time.size == int(reached * 256) + 1
     assert np.all(np.isfinite(run.channels["pilot_az"])) and run.meta["summary"]["samples"] == run.time.size
-    assert not list(tmp_path.glob(".run.npz.*"))
+    assert not list(tmp_path.glob(".run*.tmp"))
 
 
 def test_a_write_killed_by_sigkill_leaves_no_file_under_the_final_name_and_is_cleaned_next_time(tmp_path):

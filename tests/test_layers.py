@@ -3,7 +3,8 @@
 The folders are the architecture (README "Architecture"); each module sits in one layer of
 `LAYERS` and may import modules of its own layer and of the layers below it, never above:
 
-    base     the lazy namespace and what everything uses: errors, leaves, constants, atomic, data_files
+    base     the lazy namespace and what everything uses: errors, leaves, constants, atomic and output_paths
+             (files), data_files
     runway   the road: profiles, files, PSDs, bump indices (jaxtaxi.runway)
     physics  the aircraft on its gears and the pure vector field (jaxtaxi.physics)
     cases    what builds a model: case files (config), Nastran decks (nastran), parameter paths (params)
@@ -58,6 +59,7 @@ PLACES = [
     ("jaxtaxi.leaves", "base"),
     ("jaxtaxi.constants", "base"),
     ("jaxtaxi.atomic", "base"),
+    ("jaxtaxi.output_paths", "base"),
     ("jaxtaxi.data_files", "base"),
 ]
 """(fnmatch pattern of module names, layer): the first pattern that matches places a module."""

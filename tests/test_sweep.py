@@ -313,10 +313,10 @@ def test_bad_input_is_refused_before_any_integration(capsys, tmp_path, no_integr
     assert "an element not already varied" in err
     assert "--speeds" in _bad(capsys, "--speeds", "10:20", out=out)
     err = _bad(capsys, out=tmp_path / "missing" / "s.nc")
-    assert "does not exist or is not a folder" in err
+    assert "does not exist; create it first" in err
     (tmp_path / "folder.nc").mkdir()
     err = _bad(capsys, out=tmp_path / "folder.nc")
-    assert "a file name, not a directory" in err
+    assert "a file name, not a folder" in err
     err = _bad(capsys, out=tmp_path / "s.npz")
     assert "a .nc file name" in err
     (tmp_path / "other.nc").write_bytes(b"not a store")

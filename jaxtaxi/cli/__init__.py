@@ -11,8 +11,8 @@ options, then each command's ``register``). The commands: `jaxtaxi.cli.simulate`
 ``comfort`` (`jaxtaxi.comfort.command`), ``convert`` (`jaxtaxi.results.command`), ``fit-*``
 (`jaxtaxi.fit.command`), ``modes`` (`jaxtaxi.nastran.command`), ``runway``
 (`jaxtaxi.runway.command`), ``sweep`` (`jaxtaxi.sweep.command`). What they share: `args`
-(checked argument types), `errors` (the error contract), `output_paths` (outputs checked before
-any work), `cpu_affinity` (``--cpus``), `float64` (float64 on before a computation).
+(checked argument types), `errors` (the error contract), `jaxtaxi.output_paths` (outputs checked
+before any work), `cpu_affinity` (``--cpus``), `float64` (float64 on before a computation).
 
 Imported at start-up, so light: the commands and everything they run are imported inside
 functions (Ctrl-C is handled from the first moment, `jaxtaxi.solver.interrupts`).

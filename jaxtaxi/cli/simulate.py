@@ -155,16 +155,27 @@ def _solver_step(args, case, maneuver):
     return step
 
 
+def partial_path(out: Path) -> Path:
+    """Where a run stopped early is written: beside ``out`` as ``STEM.partial.EXT``, so it never
+    replaces a complete ``out``."""
+    return out.with_name(f"{out.stem}.partial{out.suffix}")
+
+
 def _keep_partial(stop, out, case, maneuver, output_rate, solver_method):
-    """Write the segments integrated before Ctrl-C to ``out`` (marked partial) and return the
-    interruption with a message that says where they are."""
+    """Write the segments integrated before Ctrl-C beside ``out`` (`partial_path`, marked partial)
+    and return the interruption with a message that says where they are."""
+    from ..atomic import replace_refusal
     from ..post.summary import signal_summary
 
     if stop.partial is None:
         return stop.with_message(f"interrupted at t = {stop.time_reached:.6g} s, before the first segment finished; "
                                  "nothing written")
     summary = signal_summary(stop.partial.time, stop.partial.pilot_az)
-    path = _write_run(out, case, maneuver, stop.partial, output_rate, solver_method, summary, stop.time_reached)
+    target = partial_path(Path(out))
+    if replace_refusal(target) is not None:
+        return stop.with_message(f"interrupted at t = {stop.time_reached:.6g} s; nothing written ({target} exists and "
+                                 f"may not be replaced: {replace_refusal(target)})")
+    path = _write_run(target, case, maneuver, stop.partial, output_rate, solver_method, summary, stop.time_reached)
     return stop.with_message(f"interrupted at t = {stop.time_reached:.6g} s; the {stop.time_reached:.6g} s integrated "
                              f"are in {path} (marked partial)")
 
@@ -172,10 +183,10 @@ def _keep_partial(stop, out, case, maneuver, output_rate, solver_method):
 def cmd_simulate(args) -> int:
     enable_x64()
     from ..config import load_case
+    from ..output_paths import check_output_file
     from ..results import format_of
     from ..solver.interrupts import RunInterrupted
     from ..solver.run_budget import RunLimits
-    from .output_paths import check_output_file
 
     out = Path(args.out) if args.out else Path(Path(args.config).with_suffix(".results.npz").name)
     check_output_file(out, "--out")  # refuse a folder, a read-only place or an unknown extension before the run
@@ -200,12 +211,12 @@ def cmd_demo(args) -> int:
     from ..comfort.command import comfort_for_demo
     from ..comfort.errors import ComfortError
     from ..config import example_case_path, load_case
+    from ..output_paths import check_output_folder
     from ..physics.maneuver import Maneuver
     from ..post.plots import save_figure, spectrogram, time_history
     from ..solver.interrupts import RunInterrupted
     from ..solver.linear import ground_modes, stroke_rate_amplitude
     from ..sweep.phases import current_phases
-    from .output_paths import check_output_folder
 
     out_dir = check_output_folder(args.out, "--out")
     case = load_case(example_case_path("gbj18_fe.toml"))

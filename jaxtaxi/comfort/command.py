@@ -139,7 +139,7 @@ def comfort_for_demo(time, pilot_az, out_dir) -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run the ``comfort`` subcommand; returns 0 (errors raise; `jaxtaxi.cli.main` reports them)."""
     from ..cli.errors import print_json
-    from ..cli.output_paths import check_output_folder
+    from ..output_paths import check_output_folder
     from ..solver.interrupts import checkpoint
 
     path = Path(args.input)

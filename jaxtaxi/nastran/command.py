@@ -225,7 +225,7 @@ def _deck(args):
 def run(args) -> int:
     """Run ``jaxtaxi modes``; returns 0 (errors raise; `jaxtaxi.cli.main` reports them)."""
     from ..cli.errors import print_json
-    from ..cli.output_paths import check_output_folder
+    from ..output_paths import check_output_folder
     from ..solver.interrupts import checkpoint
 
     folder = None

@@ -15,7 +15,7 @@ from .formats import FORMATS, format_of, read_run, write_run
 def run(args: argparse.Namespace) -> int:
     """Run the ``convert`` subcommand; returns 0 (errors raise; `jaxtaxi.cli.main` reports them)."""
     from ..cli.errors import print_json
-    from ..cli.output_paths import check_output_file
+    from ..output_paths import check_output_file
 
     check_output_file(args.output, "OUTPUT")
     format_of(Path(args.output))

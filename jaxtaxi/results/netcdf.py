@@ -7,6 +7,10 @@ with dims (``time``, *its dims) and ``units`` / ``long_name`` attributes; global
 Dataset with leading member dims (`Run.members`: coordinates with their values, units and
 attributes, listed in order by the global attribute ``member_dims_json``) on every channel,
 plus per-member variables without ``time`` (`Run.summaries`). `from_dataset` reads both. Values are stored as they are (no fill value, no packing).
+
+Every numeric array is written with HDF5's Fletcher-32 checksum per chunk, so a damaged file is
+found when it is read (`load`) instead of giving wrong numbers. The time coordinate must be in
+seconds where its ``units`` are given.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ import xarray as xr
 
 from ..physics.model import Channel
 from .errors import ResultsFileError
-from .run import FORMAT_VERSION, TIME_UNITS, MemberAxis, Run
+from .run import FORMAT_VERSION, TIME_UNITS, MemberAxis, Run, check_time_units
 
 DIM_ATTRS = {
     "band": {"units": "Hz", "long_name": "nominal centre of the one-third-octave band"},
@@ -58,10 +62,61 @@ def to_bytes(run: Run) -> bytes:
     return dataset_bytes(to_dataset(run))
 
 
+def encoding(dataset: xr.Dataset) -> dict:
+    """The h5netcdf encoding jaxtaxi writes ``dataset`` with: no fill value on floats, and a
+    Fletcher-32 checksum on every non-empty numeric array (HDF5 checks it on every read)."""
+    out: dict = {}
+    for name, variable in dataset.variables.items():
+        kind = variable.dtype.kind
+        entry = {"_FillValue": None} if kind == "f" else {}
+        if kind in "fiub" and variable.ndim and variable.size:
+            entry["fletcher32"] = True
+        if entry:
+            out[name] = entry
+    return out
+
+
 def dataset_bytes(dataset: xr.Dataset) -> bytes:
-    """The NetCDF4 file of ``dataset``, values written without fill value or packing."""
-    encoding = {name: {"_FillValue": None} for name in dataset.variables if dataset[name].dtype.kind == "f"}
-    return bytes(dataset.to_netcdf(engine="h5netcdf", encoding=encoding))
+    """The NetCDF4 file of ``dataset`` (see `encoding`)."""
+    return bytes(dataset.to_netcdf(engine="h5netcdf", encoding=encoding(dataset)))
+
+
+def verify(path) -> None:
+    """Read every array of the ``.nc`` file ``path`` once (one at a time, so a large store
+    needs the memory of its largest array), which checks its checksums; a `ResultsFileError`
+    naming the file, and the variable where one is damaged."""
+    import h5py
+
+    try:
+        fh = h5py.File(path, "r")
+    except OSError as err:
+        raise ResultsFileError(f"{path}: file", f"{type(err).__name__}: {err}", "a complete NetCDF4 file; it is truncated or corrupt") from None
+    with fh:
+        names: list[str] = []
+        fh.visititems(lambda name, item: names.append(name) if isinstance(item, h5py.Dataset) else None)
+        for name in names:
+            try:
+                fh[name][()]
+            except (OSError, ValueError) as err:
+                raise ResultsFileError(f"{path}: variable {name}", f"{type(err).__name__}: {err}",
+                                       "values that pass their checksum; the file is damaged") from None
+
+
+def load(path) -> xr.Dataset:
+    """The Dataset in the ``.nc`` file ``path``, every value read (and so its checksum
+    verified); a `ResultsFileError` naming the file, and the variable where one is damaged."""
+    try:
+        dataset = xr.open_dataset(path, engine="h5netcdf", decode_cf=False)
+    except (OSError, ValueError) as err:
+        raise ResultsFileError(f"{path}: file", f"{type(err).__name__}: {err}", "a complete NetCDF4 file; it is truncated or corrupt") from None
+    with dataset:
+        for name in dataset.variables:
+            try:
+                dataset[name].load()
+            except (OSError, ValueError) as err:
+                raise ResultsFileError(f"{path}: variable {name}", f"{type(err).__name__}: {err}",
+                                       "values that pass their checksum; the file is damaged") from None
+        return dataset.load()
 
 
 def _label(value):
@@ -74,6 +129,7 @@ def from_dataset(dataset: xr.Dataset, source) -> Run:
     channel; variables without ``time`` are per-member summaries)."""
     if "time" not in dataset.coords:
         raise ResultsFileError(f"{source}: coordinates", sorted(dataset.coords), "a 'time' coordinate")
+    check_time_units(dataset["time"].attrs.get("units"), f"{source}: units of 'time'")
     timed = {name: v for name, v in dataset.data_vars.items() if "time" in v.dims}
     if "member_dims_json" in dataset.attrs:
         members = tuple(json.loads(dataset.attrs["member_dims_json"]))
@@ -101,10 +157,4 @@ def from_dataset(dataset: xr.Dataset, source) -> Run:
 
 def read(path) -> Run:
     """Read a ``.nc`` results file."""
-    try:
-        with xr.open_dataset(path, engine="h5netcdf", decode_cf=False) as dataset:
-            return from_dataset(dataset.load(), path)
-    except ResultsFileError:
-        raise
-    except (OSError, ValueError) as err:
-        raise ResultsFileError(f"{path}: file", f"{type(err).__name__}: {err}", "a complete NetCDF4 file; it is truncated or corrupt") from None
+    return from_dataset(load(path), path)

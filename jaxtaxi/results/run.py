@@ -196,10 +196,24 @@ def split_time(arrays: dict, units: dict, source) -> tuple:
     if not names:
         return None, arrays
     name = names[0]
-    if units.get(name) not in (None, TIME_UNITS):
-        raise ResultsFileError(f"{source}: units of {name!r}", units[name], f"'{TIME_UNITS}'")
+    check_time_units(units.get(name), f"{source}: units of {name!r}")
     time = as_vector(arrays[name], f"{source}: {name}.shape")
     return time, {n: a for n, a in arrays.items() if n != name}
+
+
+SECOND_SPELLINGS = ("s", "sec", "second", "seconds")
+"""Units a time axis may carry (UDUNITS spellings of the second); ``None`` means seconds."""
+
+
+def check_time_units(units, field: str) -> None:
+    """Refuse a time axis whose ``units`` are given and are not seconds (a file in ms would
+    otherwise be read 1000 times too slow)."""
+    if units is None:
+        return
+    text = str(units).strip()
+    if text.lower() in SECOND_SPELLINGS or text.lower().startswith("seconds since"):
+        return
+    raise ResultsFileError(field, text, f"seconds ({', '.join(repr(u) for u in SECOND_SPELLINGS)}); convert the time axis to seconds first")
 
 
 def check_lengths(run: Run, source) -> Run:

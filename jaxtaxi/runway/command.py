@@ -85,7 +85,7 @@ def run(args) -> int:
 
     jax.config.update("jax_enable_x64", True)
     from ..cli.errors import print_json
-    from ..cli.output_paths import check_output_file
+    from ..output_paths import check_output_file
     from ..post.plots import save_figure
     from .files import write_profile
     from .plots import plot_profile

@@ -19,6 +19,7 @@ import xarray as xr
 
 from ..comfort.ansi import BOUNDARIES
 from ..post.plots import save_figure
+from ..results.netcdf import verify
 
 HARMONICS = 2
 """Harmonics of the flat-spot rotation frequency whose critical speeds are marked."""
@@ -188,6 +189,7 @@ def draw_figures(store, out_dir=None) -> tuple[list[str], list[str]]:
     store = Path(store)
     out_dir = Path(out_dir) if out_dir else store.parent
     written, skipped = [], []
+    verify(store)  # a damaged store is refused by name, not drawn
     with xr.open_dataset(store, engine="h5netcdf") as ds:
         ds = ds.load()
     ds = ds.sortby(["speed", *_vary_dims(ds)])  # members in any order; the figures want rising axes

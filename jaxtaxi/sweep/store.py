@@ -12,6 +12,13 @@ in place, since a process killed mid-write can leave the whole file unreadable):
   written atomically when the worker processes have finished them.
 - ``STUDY.nc``: assembled from the parts in member order once every chunk has both (written
   to a temporary file and renamed), then the parts folder is removed.
+- ``STUDY.nc.parts/lock``: held (``flock``) by the sweep writing the store, so a second sweep
+  on the same store is refused instead of doing the same work.
+
+Parts and store carry HDF5's Fletcher-32 checksum on every numeric array
+(`jaxtaxi.results.netcdf.encoding`). A resume reads every part first: a damaged or truncated
+one is named on stderr, removed and computed again. A finished store is read in full before it
+is reported complete or plotted; a damaged one is refused by name.
 
 A part is either complete under its final name or absent, so a rerun integrates exactly the
 chunks without a data part and summarises those without a summary part; the final file is a
@@ -21,18 +28,20 @@ NetCDF stores of a flat ``member`` axis in the same layout (`jaxtaxi.results.net
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import shutil
-import tempfile
+import sys
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
-from ..atomic import atomic_write_bytes
+from ..atomic import atomic_write, atomic_write_bytes, check_replaceable
 from ..errors import ParameterError
-from ..results.netcdf import dataset_bytes, from_dataset, to_dataset
+from ..output_paths import check_output_file
+from ..results.errors import ResultsFileError
+from ..results.netcdf import dataset_bytes, encoding, from_dataset, load, to_dataset, verify
 from ..results.run import MemberAxis, Run
 from .spec import canonical, differences
 
@@ -42,32 +51,36 @@ class SpecMismatch(ParameterError):
 
 
 def check_out(out) -> Path:
-    """``out`` as a Path, refused unless it is a ``.nc`` file name in an existing, writable
-    folder (probed by creating a temporary file there)."""
+    """``out`` as a Path, refused unless it is a ``.nc`` file name in a writable folder
+    (`jaxtaxi.output_paths.check_output_file`; whether an existing file may be replaced is
+    `StudyStore.state`'s question: a finished store is only read)."""
     out = Path(out)
-    if out.is_dir():
-        raise ParameterError("--out", str(out), "a file name, not a directory")
-    if out.suffix.lower() != ".nc":
+    if not out.is_dir() and out.suffix.lower() != ".nc":
         raise ParameterError("--out", str(out), "a .nc file name (the store is NetCDF4)")
-    folder = out.parent
-    if not folder.is_dir():
-        raise ParameterError("--out", str(out), f"a file in an existing folder ({folder} does not exist or is not a folder)")
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as err:
-        raise ParameterError("--out", str(out), f"a file in a writable folder ({folder}: {err.strerror or err})") from None
-    return out
+    return check_output_file(out, "--out", replacing=False)
 
 
 def stored_spec(path: Path) -> dict | None:
-    """The spec recorded in a finished store, or ``None`` where ``path`` holds none."""
+    """The spec recorded in a finished store, or ``None`` where ``path`` holds no store; a
+    store that fails its checksums is refused by name."""
+    import h5py
+
     try:
-        with xr.open_dataset(path, engine="h5netcdf", decode_cf=False) as dataset:
-            meta = json.loads(dataset.attrs.get("meta_json", "{}"))
-    except (OSError, ValueError):
+        with h5py.File(path, "r") as fh:
+            meta_json = fh.attrs.get("meta_json")
+    except OSError:
         return None
-    return meta.get("spec")
+    try:
+        spec = json.loads(meta_json).get("spec") if meta_json is not None else None
+    except (ValueError, TypeError, AttributeError):
+        return None
+    if spec is not None:
+        try:
+            verify(path)
+        except ResultsFileError as err:
+            raise ParameterError("--out", str(path), f"an undamaged sweep store ({err.field}: {err.value}); "
+                                 "delete it to run the sweep again") from None
+    return spec
 
 
 class StudyStore:
@@ -96,6 +109,7 @@ class StudyStore:
             if canonical(stored) != canonical(self.spec):
                 self._refuse(str(self.out), stored)
             return "complete"
+        check_replaceable(self.out, "--out")  # a dangling link or unwritable target, before any work
         spec_file = self.parts / "spec.json"
         if spec_file.is_file():
             try:
@@ -112,14 +126,48 @@ class StudyStore:
         return "new"
 
     def create(self) -> None:
-        """Make the parts folder and write the spec (the writing process, before any chunk);
-        remove the temporary files a killed run may have left."""
+        """Make the parts folder, take the lock and write the spec (the writing process, before
+        any chunk); remove the temporary files a killed run may have left and the parts that
+        fail their checksums."""
+        self.parts.mkdir(exist_ok=True)
+        self.lock()
         for stale in [*self.out.parent.glob(f".{self.out.name}.*.tmp"), *self.parts.glob(".*.tmp")]:
             stale.unlink(missing_ok=True)
-        self.parts.mkdir(exist_ok=True)
         spec_file = self.parts / "spec.json"
         if not spec_file.is_file():
             atomic_write_bytes(spec_file, canonical(self.spec).encode())
+        for part in sorted(self.parts.glob("*-*.nc")):
+            try:
+                verify(part)
+            except ResultsFileError as err:
+                print(f"note: {part} is damaged ({err.value}); computing it again", file=sys.stderr, flush=True)
+                part.unlink()
+
+    def lock(self) -> None:
+        """Hold ``parts/lock`` until this process ends; refused while another sweep holds it."""
+        if getattr(self, "_lock", None) is not None:
+            return
+        fh = open(self.parts / "lock", "a+")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            holder = fh.read().strip() or "unknown"
+            fh.close()
+            raise ParameterError("--out", str(self.out), f"a store no other sweep is writing (process {holder} holds "
+                                 f"{self.parts / 'lock'}); wait for it to finish, or choose another --out") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(str(os.getpid()))
+        fh.flush()
+        self._lock = fh
+
+    def unlock(self) -> None:
+        fh = getattr(self, "_lock", None)
+        if fh is not None:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+            fh.close()
+            self._lock = None
 
     def _part(self, kind: str, chunk: int) -> Path:
         return self.parts / f"{kind}-{chunk:05d}.nc"
@@ -132,8 +180,7 @@ class StudyStore:
 
     def read_part(self, kind: str, chunk: int) -> Run:
         path = self._part(kind, chunk)
-        with xr.open_dataset(path, engine="h5netcdf", decode_cf=False) as dataset:
-            return from_dataset(dataset.load(), path)
+        return from_dataset(load(path), path)
 
     def missing(self, kind: str, chunks) -> list[int]:
         return [c for c in chunks if not self.has(kind, c)]
@@ -143,22 +190,9 @@ class StudyStore:
         remove the parts."""
         dataset = to_dataset(run)
         dataset.attrs.update(attrs)
-        encoding = {name: {"_FillValue": None} for name in dataset.variables if dataset[name].dtype.kind == "f"}
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.out.name}.", suffix=".tmp", dir=self.out.parent)
-        os.close(fd)
-        try:
-            dataset.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
-            with open(tmp, "rb+") as fh:
-                os.fsync(fh.fileno())
-            mask = os.umask(0)
-            os.umask(mask)
-            os.chmod(tmp, 0o666 & ~mask)
-            os.replace(tmp, self.out)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        atomic_write(self.out, lambda tmp: dataset.to_netcdf(tmp, engine="h5netcdf", encoding=encoding(dataset)), "--out")
         shutil.rmtree(self.parts, ignore_errors=True)
+        self.unlock()
 
 
 def member_axis(indices) -> dict:

@@ -334,9 +334,20 @@ def run_sweep(plan: SweepPlan, out, *, layout: Layout | None = None, workers: in
         return _outcome(plan, store, state, 0, plan.n_chunks, started, written=False)
     if layout.is_writer:
         store.create()
+    try:
+        return _run_chunks(plan, layout, store, state, workers, progress, stop_after, started)
+    finally:
+        store.unlock()
+
+
+def _run_chunks(plan: SweepPlan, layout: Layout, store: StudyStore, state: str, workers, progress: bool, stop_after, started) -> SweepOutcome:
+    """`run_sweep` once the writer holds the store's lock."""
     layout.barrier("spec")
-    if store.state() != "resume":  # every process checks the spec file the writer wrote
-        raise ParameterError("--out", str(out), f"a parts folder {store.parts} with a spec (it vanished while starting)")
+    now = store.state()  # every process checks the spec file the writer wrote
+    if now == "complete":  # another sweep finished the store while this one waited to start
+        return _outcome(plan, store, now, 0, plan.n_chunks, started, written=False)
+    if now != "resume":
+        raise ParameterError("--out", str(store.out), f"a parts folder {store.parts} with a spec (it vanished while starting)")
     mine = layout.share(range(plan.n_chunks))
     to_integrate = store.missing("data", mine)
     to_summarize = [c for c in store.missing("summary", mine) if c not in to_integrate]

@@ -2,7 +2,8 @@
 
 - An output **file** (``jaxtaxi simulate --out``, ``convert OUT``, ``runway --out``) must name
   a file in an existing, writable folder; a folder given where a file belongs is an error (the
-  extension picks the format, so jaxtaxi does not invent a name inside it).
+  extension picks the format, so jaxtaxi does not invent a name inside it). An existing file
+  there must be one the user could overwrite (`jaxtaxi.atomic.replace_refusal`).
 - An output **folder** (``demo --out``, ``comfort --out``, ``modes --out``) is created when
   missing, below an existing writable folder; an existing file there is an error.
 
@@ -16,7 +17,8 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..errors import ParameterError
+from .atomic import check_replaceable
+from .errors import ParameterError
 
 
 def _probe(folder: Path) -> str | None:
@@ -30,9 +32,10 @@ def _probe(folder: Path) -> str | None:
     return None
 
 
-def check_output_file(path, field: str = "--out") -> Path:
-    """``path`` as a `Path` when a file can be written there; else a `ParameterError` naming
-    ``field``, the path and what is valid."""
+def check_output_file(path, field: str = "--out", *, replacing: bool = True) -> Path:
+    """``path`` as a `Path` when a file can be written there (and, with ``replacing``, an
+    existing file there may be replaced); else a `ParameterError` naming ``field``, the path and
+    what is valid."""
     path = Path(path)
     if path.is_dir():
         raise ParameterError(field, str(path), f"a file name, not a folder (e.g. {path / ('run' + (path.suffix or '.npz'))})")
@@ -43,6 +46,8 @@ def check_output_file(path, field: str = "--out") -> Path:
     reason = _probe(folder)
     if reason is not None:
         raise ParameterError(field, str(path), f"a file in a writable folder ({folder}: {reason})")
+    if replacing:
+        check_replaceable(path, field)
     return path
 
 
