@@ -68,7 +68,7 @@ def encoding(dataset: xr.Dataset) -> dict:
     out: dict = {}
     for name, variable in dataset.variables.items():
         kind = variable.dtype.kind
-        entry = {"_FillValue": None} if kind == "f" else {}
+        entry: dict[str, object] = {"_FillValue": None} if kind == "f" else {}
         if kind in "fiub" and variable.ndim and variable.size:
             entry["fletcher32"] = True
         if entry:

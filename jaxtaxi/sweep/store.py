@@ -34,6 +34,7 @@ import os
 import shutil
 import sys
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 
@@ -90,6 +91,7 @@ class StudyStore:
         self.out = Path(out)
         self.spec = spec
         self.parts = self.out.with_name(self.out.name + ".parts")
+        self._lock: IO[str] | None = None
 
     def _refuse(self, where: str, stored: dict) -> None:
         lines = differences(stored, self.spec)
@@ -145,7 +147,7 @@ class StudyStore:
 
     def lock(self) -> None:
         """Hold ``parts/lock`` until this process ends; refused while another sweep holds it."""
-        if getattr(self, "_lock", None) is not None:
+        if self._lock is not None:
             return
         fh = open(self.parts / "lock", "a+")
         try:
@@ -163,7 +165,7 @@ class StudyStore:
         self._lock = fh
 
     def unlock(self) -> None:
-        fh = getattr(self, "_lock", None)
+        fh = self._lock
         if fh is not None:
             fcntl.flock(fh, fcntl.LOCK_UN)
             fh.close()
