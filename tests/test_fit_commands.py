@@ -79,6 +79,54 @@ def test_fit_damping_command_end_to_end(tmp_path, capsys):
     assert (tmp_path / "h.csv").read_text().startswith("iteration,loss")
 
 
+def test_a_record_in_g_labelled_m_s2_fails_the_fit_and_writes_no_case(tmp_path, capsys, monkeypatch):
+    """Issue 28: the record's values are in g but its header says m/s^2. The fit must say it
+    failed (the model's level is far above the record's: units?), exit 3, and write --out only
+    with --write-failed."""
+    from jaxtaxi.fit import damping
+    from jaxtaxi.fit.synthetic import synthetic_record
+
+    case = write_small_case(tmp_path / "small.toml", flat_spot_depth=0.012)
+    groups = damping.damping_groups(case.model, [8.0, 12.0])
+    rec = synthetic_record(damping.set_group_damping(case.model, groups, [0.01, 0.2, 0.7]), jt.Runway.flat(900.0, -30.0),
+                           (18.0, 18.0), 32.0, lead_in=2.0)
+    t = np.arange(rec.accel.size) / rec.fs
+    path = tmp_path / "record.csv"
+    np.savetxt(path, np.column_stack([t, rec.accel / jt.STANDARD_GRAVITY]), delimiter=",",
+               header="time [s],pilot_az [m/s^2]", comments="")
+    fits = []
+    fit_damping = damping.fit_damping
+    monkeypatch.setattr(damping, "fit_damping", lambda *a, **k: fits.append(fit_damping(*a, **k)) or fits[-1])
+    args = ["fit", "damping", str(case.source), str(path), "--speed", "18", "--bands", "8,12", "--window", "4",
+            "--lead-in", "2", "--max-iter", "1", "--out", str(tmp_path / "fitted.toml"), "--json"]
+    code = main(args)
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert code == 3 and out["failed"], out["failure"]
+    assert "dB above the record's" in out["failure"] and "check the record's units" in out["failure"]
+    assert out["level_offset_db"] > 10 and out["fitted_case"] is None and not (tmp_path / "fitted.toml").exists()
+    assert "not written, the result failed" in captured.err and "--write-failed" in captured.err
+    monkeypatch.setattr(damping, "fit_damping", lambda *a, **k: fits[0])  # the same fit again, without its cost
+    assert main([*args, "--write-failed"]) == 3
+    out = json.loads(capsys.readouterr().out)
+    assert out["fitted_case"] == str(tmp_path / "fitted.toml") and (tmp_path / "fitted.toml").exists()
+
+
+def test_fit_outputs_are_checked_before_any_work(tmp_path, capsys, monkeypatch):
+    from jaxtaxi.fit import damping
+
+    monkeypatch.setattr(damping, "fit_damping", lambda *a, **k: pytest.fail("fitted before refusing --out"))
+    case = write_small_case(tmp_path / "small.toml")
+    locked = tmp_path / "fitted.toml"
+    locked.write_text("# an earlier fit\n")
+    locked.chmod(0o444)
+    for extra in (["--out", str(locked)], ["--history", str(tmp_path / "no" / "h.json")]):
+        code = main(["fit", "damping", str(case.source), str(tmp_path / "rec.csv"), "--speed", "18", *extra, "--json"])
+        message = json.loads(capsys.readouterr().out)["error"]["message"]
+        assert code == 2 and extra[0] in message, message
+    assert locked.read_text() == "# an earlier fit\n"
+
+
 @pytest.mark.slow
 def test_fit_strut_command_lowers_the_critical_margin_and_no_speed_gets_worse(tmp_path, capsys):
     """Acceptance (issue 9): the exact-check worst margin at the critical speed goes down, at
@@ -88,7 +136,7 @@ def test_fit_strut_command_lowers_the_critical_margin_and_no_speed_gets_worse(tm
                  "--params", "orifice_area_compression,orifice_area_extension", "--speeds", "16:21:3",
                  "--duration", "3", "--max-iter", "6", "--out", str(tmp_path / "tuned.toml"), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert code == 0 and out["constraints_hold"]
+    assert code == 0 and out["constraints_hold"] and out["tuned_case"]
     check = out["exact_check"]
     assert check["critical_margin_after"] < check["critical_margin_before"], check
     assert check["worse_at_m_s"] == [], check

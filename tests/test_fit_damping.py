@@ -91,6 +91,7 @@ def test_damping_fit_recovers_the_bands_the_pilot_feels_small_aircraft(small_cas
     assert not fit.reports[1].identifiable  # the 9 Hz mode barely moves the seat
     assert fit.final_loss < fit.initial_loss
     assert fit.result.converged, fit.result.message
+    assert fit.failure is None and fit.chi2 < 1.0 and abs(fit.level_db) < 1.0, (fit.chi2, fit.level_db)
     d = fit.to_dict()
     assert [b["lower_hz"] for b in d["bands"]] == [0.0, 8.0, 12.0] and d["bands"][2]["upper_hz"] is None
     assert {"damping", "identifiable", "relative_uncertainty"} <= set(d["bands"][0])

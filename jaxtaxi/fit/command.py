@@ -122,6 +122,7 @@ def cmd_fit_damping(args) -> int:
     from .damping import fit_damping, measured_record
 
     start = time.perf_counter()
+    _check_outputs(args)
     case = load_case(args.case)
     if args.bands is not None and args.per_mode:
         raise ParameterError("--bands/--per-mode", "both", "one of them")
@@ -156,7 +157,7 @@ def cmd_fit_damping(args) -> int:
                          "end_speed_m_s": record.end_speed}
     if args.history:
         summary["history_file"] = str(fit.result.history.write(args.history))
-    if args.out:
+    if args.out and _may_write(args, fit.failure, summary, "fitted_case"):
         bands = None
         if not args.per_mode:
             bands = [(g.upper_hz, z if z is not None else 0.015) for g, z in zip(fit.groups, fit.damping)]
@@ -171,10 +172,37 @@ def cmd_fit_damping(args) -> int:
             z = "-" if b["damping"] is None else f"{b['damping']:.4f}"
             u = "" if b["relative_uncertainty"] is None else f" +- {b['relative_uncertainty']:.1%} (1 sigma)"
             print(f"  {b['label']:<40} damping {z}{u}  {'identifiable' if b['identifiable'] else 'NOT identifiable'}: {b['reason']}")
-        print(f"  measurement noise rms {fit.noise_rms:.4g} m/s^2")
-        if args.out:
+        print(f"  measurement noise rms {fit.noise_rms:.4g} m/s^2; reduced chi-square {fit.chi2:.3g}")
+        if fit.failure:
+            print(f"FIT FAILED: {fit.failure}")
+        if summary.get("fitted_case"):
             print(f"fitted case: {summary['fitted_case']}")
-    return 0 if fit.result.finite else 3
+    return 0 if fit.failure is None else 3
+
+
+def _check_outputs(args) -> None:
+    """Refuse ``--out`` (and ``--history``) before any work (`jaxtaxi.output_paths`)."""
+    from ..output_paths import check_output_file
+
+    if getattr(args, "out", None):
+        check_output_file(args.out, "--out")
+    if getattr(args, "history", None):
+        check_output_file(args.history, "--history")
+
+
+def _may_write(args, failure: str | None, summary: dict, key: str) -> bool:
+    """Whether ``--out`` may be written: always for a usable result; for a failed one
+    (``failure`` says why) only with ``--write-failed``, else ``summary[key]`` is None and a
+    note on stderr says why nothing was written."""
+    if failure is None:
+        return True
+    if args.write_failed:
+        _note(f"jaxtaxi: --write-failed: writing {args.out} although {failure}")
+        return True
+    summary[key] = None
+    summary["not_written"] = f"{args.out}: not written, the result failed ({failure}); --write-failed writes it anyway"
+    _note("jaxtaxi: " + summary["not_written"])
+    return False
 
 
 def _case_runway(case, speeds, duration, lead_in):
@@ -192,6 +220,7 @@ def cmd_fit_strut(args) -> int:
     from .strut import StrutConstraints, critical_speed, exact_margins, strut_parameters, tune_struts
 
     start = time.perf_counter()
+    _check_outputs(args)
     case = load_case(args.case)
     speeds = parse_speeds(args.speeds)
     gears = [g.strip() for g in args.gear.split(",") if g.strip()]
@@ -221,7 +250,9 @@ def cmd_fit_strut(args) -> int:
     }
     holds = all(v["holds"] for v in tuning.constraints_after.values())
     summary["constraints_hold"] = holds
-    if args.out:
+    failure = None if holds else "the constraints do not hold after tuning: " + ", ".join(
+        name for name, v in tuning.constraints_after.items() if not v["holds"])
+    if args.out and _may_write(args, failure, summary, "tuned_case"):
         model = tuning.model
         values = {(g, f): float(np.asarray(getattr(model.gears.strut, f))[model.gear_names.index(g)]) for g in gears for f in fields}
         summary["tuned_case"] = str(write_strut_case(case, values, args.out))
@@ -236,7 +267,7 @@ def cmd_fit_strut(args) -> int:
         for v, a, b in zip(speeds, before["margin"], after["margin"]):
             print(f"  {v:6.2f} m/s  {a:8.4g} -> {b:8.4g}")
         print(f"constraints hold: {holds}")
-        if args.out:
+        if summary.get("tuned_case"):
             print(f"tuned case: {summary['tuned_case']}")
     return 0 if holds else 3
 
@@ -297,7 +328,9 @@ def register(subparsers) -> None:
     d.add_argument("--lead-in", type=float, default=5.0, help="seconds simulated before the record and dropped")
     d.add_argument("--method", choices=("lm", "lbfgs", "adam"), default="lm")
     d.add_argument("--max-iter", type=int, default=30)
-    d.add_argument("--out", default=None, help="fitted case TOML to write")
+    d.add_argument("--out", default=None, help="fitted case TOML to write (not for a failed fit, see --write-failed)")
+    d.add_argument("--write-failed", action="store_true",
+                   help="write --out even when the fit failed (a unit error, ratios at their bounds with a poor residual)")
     d.add_argument("--history", default=None, help="write the iteration history (.json or .csv)")
     d.add_argument("--json", action="store_true", help="print one JSON object")
     d.set_defaults(func=_window_option(cmd_fit_damping))
@@ -313,7 +346,8 @@ def register(subparsers) -> None:
     s.add_argument("--static-stroke", default="0.3,0.9", help="allowed static stroke, fractions of the stroke")
     s.add_argument("--load-factor", type=float, default=2.0, help="no bottoming at this static load factor")
     s.add_argument("--max-iter", type=int, default=15)
-    s.add_argument("--out", default=None, help="tuned case TOML to write")
+    s.add_argument("--out", default=None, help="tuned case TOML to write (not when the constraints fail, see --write-failed)")
+    s.add_argument("--write-failed", action="store_true", help="write --out even when the constraints do not hold after tuning")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=cmd_fit_strut)
 

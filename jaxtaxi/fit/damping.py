@@ -59,6 +59,17 @@ CONVERGED_EDM = 1e-3
 scatter, so smaller gains move the ratios by a few hundredths of their uncertainty."""
 SPEED_TOLERANCE = 0.02
 """Largest deviation of a speed column from a straight line, as a fraction of its mean."""
+POOR_FIT_CHI2 = 4.0
+"""Reduced chi-square above which a fit's residuals are poor: the features miss the record by
+twice their expected scatter (rms). Measured on the small aircraft's 10 s synthetic record
+(tests/test_fit_damping.py): 0.22 for the right units, 42 for the record in g read as m/s^2,
+8.9 for m/s^2 read as g."""
+LEVEL_MISMATCH_DB = 6.0
+"""Median offset [dB] of the fitted model's band energies from the record's above which the
+record's level cannot be the case's (a factor 2 in rms); a record in g read as m/s^2 is 19.8 dB
+low."""
+AT_BOUND = 0.02
+"""A fitted ratio within this relative distance of a bound is at the bound."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -185,7 +196,10 @@ class DampingFit:
     (one `jaxtaxi.fit.identify.ParameterReport` per group, None for an empty group);
     ``noise_rms`` [m/s^2], the fitted measurement noise; ``model``, the fitted model;
     ``identifiability`` (all coordinates, noise last); ``result`` (`OptimizeResult`);
-    ``initial_loss``, ``final_loss``, ``wall_time`` [s].
+    ``initial_loss``, ``final_loss``, ``wall_time`` [s]; ``chi2`` (reduced chi-square of the
+    weighted residuals, about 1 for a fit within the expected scatter), ``level_db`` (median
+    offset of the fitted model's band energies from the record's [dB]) and ``failure`` (why the
+    result must not be used, see `fit_failure`; None for a usable fit).
     """
 
     groups: tuple[DampingGroup, ...]
@@ -199,6 +213,9 @@ class DampingFit:
     final_loss: float
     wall_time: float
     method: str
+    chi2: float = math.nan
+    level_db: float = math.nan
+    failure: str | None = None
 
     def mode_damping(self) -> np.ndarray:
         """Fitted ratio of every elastic mode (n_elastic,)."""
@@ -232,6 +249,10 @@ class DampingFit:
             "converged": self.result.converged,
             "message": self.result.message,
             "identifiability": self.identifiability.to_dict(),
+            "reduced_chi2": self.chi2,
+            "level_offset_db": self.level_db,
+            "failed": self.failure is not None,
+            "failure": self.failure,
             "wall_time_s": self.wall_time,
         }
 
@@ -374,11 +395,40 @@ def fit_damping(
             damping.append(float(values[k]))
             reports.append(ident.parameters[k])
             k += 1
+    r = np.asarray(result.residuals, dtype=float)
+    chi2 = float(r @ r / max(r.size - len(result.theta), 1))
+    level_db = float(np.median(r * sigma.ravel()) * 10.0 / math.log(10.0))
+    labels = [g.label for g in groups if g.parameter is not None]
+    at_bound = [(name, v, bound) for name, v in zip(labels, values[:-1]) for bound in bounds
+                if abs(v / bound - 1.0) <= AT_BOUND]
     return DampingFit(
         groups=groups, damping=damping, reports=reports, noise_rms=float(math.sqrt(values[-1])), model=fitted_model,
         identifiability=ident, result=result, initial_loss=float(result.history.loss[0]) if len(result.history) else math.nan,
-        final_loss=float(result.loss), wall_time=time.perf_counter() - start, method=method,
+        final_loss=float(result.loss), wall_time=time.perf_counter() - start, method=method, chi2=chi2, level_db=level_db,
+        failure=fit_failure(result.finite, chi2, level_db, at_bound),
     )
+
+
+def fit_failure(finite: bool, chi2: float, level_db: float, at_bound) -> str | None:
+    """Why a damping fit must not be used, or None: a simulation that failed; a median level
+    offset beyond `LEVEL_MISMATCH_DB` (the record's level is not the case's: units?); or a poor
+    residual (reduced chi-square ``chi2`` above `POOR_FIT_CHI2`) with ratios ending at their
+    bounds (``at_bound``: (band, value, bound) triples), where damping alone cannot match the
+    record. A poor residual inside the bounds is reported (``chi2``) but not a failure: the
+    ratios there are the best match, and the identifiability report gives their uncertainty."""
+    if not finite:
+        return "a simulation failed (non-finite values); the ratios are where it stopped"
+    units = ("; check the record's units (a record in g read as m/s^2 is 19.8 dB low, one in m/s^2 read as g "
+             "19.8 dB high) and that the case is the tested aircraft")
+    if abs(level_db) > LEVEL_MISMATCH_DB:
+        where = "above" if level_db > 0 else "below"
+        return (f"the fitted model's band energies are a median {abs(level_db):.1f} dB {where} the record's "
+                f"(more than {LEVEL_MISMATCH_DB:g} dB): no damping within the bounds gives the record's level" + units)
+    if chi2 > POOR_FIT_CHI2 and at_bound:
+        ends = ", ".join(f"{name} at {bound:g}" for name, _, bound in at_bound)
+        return (f"the fit ends with {ends} (a bound) and residuals {math.sqrt(chi2):.1f} times their expected scatter "
+                f"(reduced chi-square {chi2:.3g} > {POOR_FIT_CHI2:g}): damping alone cannot match the record" + units)
+    return None
 
 
 SCATTER_POOL = 3

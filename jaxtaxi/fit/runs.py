@@ -6,6 +6,11 @@ assessed, and that lead-in is dropped: a run starts from the static equilibrium 
 first seconds hold the start-up transient of the sudden onset of the flat-spot and roughness
 excitation, which a record taken while taxiing does not have (see `DEFAULT_LEAD_IN`). A ramp's
 lead-in continues the ramp backwards, so the kept part has exactly the asked speed history.
+
+Every run of a set is checked as `jaxtaxi.simulate` checks a run before anything is solved
+(`jaxtaxi.sweep.checks.check_members`: set-up physics, resolution and stability of the fixed
+step, start equilibrium, struts within their stroke, the stiffness check), so a fit or a
+sensitivity never builds on a run that `simulate` would refuse.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, SimulationError
 from ..physics.maneuver import Maneuver
 from ..physics.model import TaxiModel
 from ..runway import Runway
@@ -79,7 +84,7 @@ class RunSet(eqx.Module):
         (start, end) speeds [m/s] of the kept part (equal for constant speed), ``runways`` a list
         of `Runway`s of the same length (one per run); each run starts at its runway's start
         plus the tire reach, or at ``start_distances`` [m] (CG at the start of the lead-in).
-        Every run is checked to stay on its runway (`jaxtaxi.solver.integrate.check_run`)."""
+        Every run is checked as `jaxtaxi.simulate` checks a run (`check_runs`)."""
         speeds = [tuple(float(v) for v in s) for s in speeds]
         if len(speeds) != len(runways) or not speeds:
             raise ParameterError("runs", (len(speeds), len(runways)), "one runway per speed history, at least one run")
@@ -116,9 +121,32 @@ class RunSet(eqx.Module):
         lengths = {r.elevation.shape for r in runways}
         if len(lengths) != 1 or len({r.level for r in runways}) != 1 or len({r.right_elevation is None for r in runways}) != 1:
             raise ParameterError("runways", sorted(lengths), "profiles of one length and kind (they are batched)")
+        check_runs(model, maneuvers, list(runways), output_rate, solver,
+                   [f"run {k} ({v0:g} -> {v1:g} m/s over {duration:g} s plus a {lead_in:g} s lead-in)" for k, (v0, v1) in enumerate(speeds)])
         stack = lambda *xs: jnp.stack(xs)  # noqa: E731
         return cls(jax.tree.map(stack, *maneuvers), jax.tree.map(stack, *runways), float(lead_in),
                    float(output_rate), solver)
+
+
+def check_runs(model: TaxiModel, maneuvers, runways, output_rate: float, solver: SolverOptions, labels) -> None:
+    """Refuse the first of the runs (``maneuvers`` and ``runways``, one each per run, ``labels``
+    naming them) that `jaxtaxi.simulate` would refuse, with its error prefixed by its label.
+    Runs on one runway from one start are checked in one vmapped call."""
+    from ..sweep.checks import check_members
+
+    groups: dict = {}
+    for k, (man, runway) in enumerate(zip(maneuvers, runways)):
+        groups.setdefault((id(runway), float(man.start_distance)), []).append(k)
+    for runs in groups.values():
+        first = maneuvers[runs[0]]
+        checks = check_members(model, runways[runs[0]], (), [float(maneuvers[k].start_speed) for k in runs],
+                               [float(maneuvers[k].end_speed) for k in runs], (), float(first.duration),
+                               float(first.start_distance), output_rate, solver)
+        for k, err in zip(runs, checks.errors):
+            if isinstance(err, ParameterError):
+                raise ParameterError(f"{labels[k]}: {err.field}", err.value, err.valid) from None
+            if isinstance(err, SimulationError):
+                raise SimulationError(f"{labels[k]}: {err}") from None
 
 
 def simulate_runs(model: TaxiModel, runs: RunSet, channels=("pilot_az",)):

@@ -52,11 +52,13 @@ changes the process's filters, and chunks are checked in one thread per device."
 
 @dataclasses.dataclass(frozen=True)
 class MemberChecks:
-    """The checks of k members: ``diagnosis`` (k strings, ``""`` for a member that passed) and
-    ``residual`` (k,) [m/s^2], the largest residual acceleration of each member's start
-    equilibrium (NaN where none was solved)."""
+    """The checks of k members: ``diagnosis`` (k strings, ``""`` for a member that passed),
+    ``errors`` (k: the `ParameterError` or `SimulationError` of each refused member, else
+    ``None``) and ``residual`` (k,) [m/s^2], the largest residual acceleration of each member's
+    start equilibrium (NaN where none was solved)."""
 
     diagnosis: list
+    errors: list
     residual: np.ndarray
 
     @property
@@ -93,18 +95,19 @@ def _member_states(model, runway, changes, start_speeds, end_speeds, values, dur
     return jax.vmap(one)(start_speeds, end_speeds, tuple(values))
 
 
-def _first_refusal(checks) -> str:
-    """``"NAME: message"`` of the first of ``checks`` ((NAME, callable) pairs) that raises, or ``""``."""
+def _first_refusal(checks) -> tuple[str, Exception | None]:
+    """(``"NAME: message"``, the error) of the first of ``checks`` ((NAME, callable) pairs) that
+    raises, or ``("", None)``."""
     for name, check in checks:
         try:
             check()
         except (ParameterError, SimulationError) as err:
-            return f"{name}: {err}"
-    return ""
+            return f"{name}: {err}", err
+    return "", None
 
 
-def _before_equilibrium(member, runway, maneuver, output_rate, solver, limits) -> str:
-    """The diagnosis of the checks simulate runs before the equilibrium (``""``: passed)."""
+def _before_equilibrium(member, runway, maneuver, output_rate, solver, limits) -> tuple[str, Exception | None]:
+    """The diagnosis and error of the checks simulate runs before the equilibrium (``""``, None: passed)."""
     return _first_refusal([
         ("set-up check (check_run)", lambda: check_run(member, runway, maneuver, output_rate)),
         ("run budget (check_resolution)", lambda: check_resolution(
@@ -112,8 +115,8 @@ def _before_equilibrium(member, runway, maneuver, output_rate, solver, limits) -
     ])
 
 
-def _at_rest(member, runway, maneuver, y0, residual, jacs, step, limits) -> str:
-    """The diagnosis of the checks of the start equilibrium ``y0`` (``""``: passed): its
+def _at_rest(member, runway, maneuver, y0, residual, jacs, step, limits) -> tuple[str, Exception | None]:
+    """The diagnosis and error of the checks of the start equilibrium ``y0`` (``""``, None: passed): its
     ``residual`` [m/s^2], its stiffness Jacobians ``jacs`` (4, n, n) at the fixed ``step`` [s]
     (``None``: adaptive steps, no stiffness check)."""
     tolerance = EQUILIBRIUM_TOLERANCE * float(member.gravity)
@@ -140,22 +143,22 @@ def check_members(model, runway, changes, start_speeds, end_speeds, values, dura
     k = start_speeds.size
     fixed = solver.method == "fixed"
     step = 1.0 / (output_rate * steps_per_sample(output_rate, solver)) if fixed else None
-    members, maneuvers, diagnosis = [], [], []
+    members, maneuvers, found = [], [], []
     with _QUIET, warnings.catch_warnings():
         warnings.simplefilter("ignore", JaxtaxiWarning)
         for m in range(k):
             members.append(_resolved_member(model, changes, tuple(v[m] for v in values)))
             maneuvers.append(Maneuver(start_speeds[m], end_speeds[m], float(duration), as_float(start_distance)))
-            diagnosis.append(_before_equilibrium(members[m], runway, maneuvers[m], output_rate, solver, limits))
+            found.append(_before_equilibrium(members[m], runway, maneuvers[m], output_rate, solver, limits))
     residual = np.full(k, np.nan)
-    if all(diagnosis):
-        return MemberChecks(diagnosis, residual)
+    if all(d for d, _ in found):
+        return MemberChecks([d for d, _ in found], [e for _, e in found], residual)
     pad = lambda x: np.pad(x, (0, (size or k) - k), mode="edge")  # noqa: E731
     y0s, res, jacs = _member_states(model, runway, changes, pad(start_speeds), pad(end_speeds), tuple(pad(v) for v in values),
                                     duration, start_distance, fixed)
     residual = np.asarray(res, float)[:k]
     jacs = None if jacs is None else np.asarray(jacs)
-    for m in (int(i) for i in np.flatnonzero(np.asarray(diagnosis) == "")):
+    for m in [m for m in range(k) if not found[m][0]]:
         y0 = jax.tree.map(lambda a: a[m], y0s)  # jax arrays, as the checks' type hints ask
-        diagnosis[m] = _at_rest(members[m], runway, maneuvers[m], y0, residual[m], None if jacs is None else jacs[m], step, limits)
-    return MemberChecks(diagnosis, residual)
+        found[m] = _at_rest(members[m], runway, maneuvers[m], y0, residual[m], None if jacs is None else jacs[m], step, limits)
+    return MemberChecks([d for d, _ in found], [e for _, e in found], residual)
