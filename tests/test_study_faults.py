@@ -54,4 +54,27 @@ def test_comfort_on_an_npz_holding_bytes_names_the_array(capsys, tmp_path):
 def test_sensitivity_with_a_negative_duration_names_the_duration(capsys, tmp_path):
     case = write_small_case(tmp_path / "small.toml")
     message = _error(capsys, ["sensitivity", str(case.source), "--speeds", "15", "--duration", "-1"])
-    assert message.startswith("duration [s] = -1.0 is invalid") and "n_samples" not in message
+    assert message.startswith("argument --duration: -1.0 is invalid") and "n_samples" not in message
+
+
+def _case_with(tmp_path, old: str, new: str):
+    text = jt.config.example_case_path("gbj18.toml").read_text()
+    assert old in text
+    (tmp_path / "gbj18_modes.toml").write_text(jt.config.example_case_path("gbj18_modes.toml").read_text())
+    path = tmp_path / "case.toml"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+def test_a_tire_stiffness_a_million_times_too_high_is_named(capsys, tmp_path):
+    case = _case_with(tmp_path, "spring_stiffness = 8.9e4", "spring_stiffness = 8.9e10")
+    message = _error(capsys, ["simulate", str(case), "--speed", "15", "--duration", "1", "--out", str(tmp_path / "r.npz")])
+    assert message.startswith("gears.main_left.tire.spring_stiffness (wheel 1) = 89000000000.0 is invalid")
+    assert "deflects 0.000438 mm" in message and "unit or exponent error" in message
+
+
+def test_a_ten_gram_axle_is_named_by_the_stiffness_check(capsys, tmp_path):
+    case = _case_with(tmp_path, "axle_mass = 140.0", "axle_mass = 0.01")
+    message = _error(capsys, ["simulate", str(case), "--speed", "15", "--duration", "1", "--out", str(tmp_path / "r.npz")])
+    assert message.startswith("fixed step [s] = 0.00048828125 is invalid")
+    assert "gears.main_left.axle_mass = 0.01 kg" in message or "gears.main_right.axle_mass = 0.01 kg" in message

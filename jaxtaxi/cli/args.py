@@ -42,6 +42,14 @@ def positive_int(text: str) -> int:
     return value
 
 
+def nonnegative_int(text: str) -> int:
+    """An integer >= 0."""
+    value = _number(text, int)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value!r} is invalid: valid range is integers >= 0")
+    return value
+
+
 def sample_rate(text: str) -> float:
     """An output or sample rate [Hz] of at least `jaxtaxi.constants.MIN_SAMPLE_RATE`."""
     from ..constants import MIN_SAMPLE_RATE

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cli.args import nonnegative_float, positive_float, positive_int
 from ..errors import ParameterError
 
 SENSITIVITY_HELP = """\
@@ -186,8 +187,14 @@ def _check_outputs(args) -> None:
 
     if getattr(args, "out", None):
         check_output_file(args.out, "--out")
+        if Path(args.out).suffix.lower() != ".toml":
+            raise ParameterError("--out", args.out, "a .toml file name (the fitted or tuned case)")
     if getattr(args, "history", None):
         check_output_file(args.history, "--history")
+        if Path(args.history).suffix.lower() not in (".json", ".csv"):
+            raise ParameterError("--history", args.history, "a .json or .csv file name")
+    if getattr(args, "plot", None):
+        check_output_file(args.plot, "--plot")
 
 
 def _may_write(args, failure: str | None, summary: dict, key: str) -> bool:
@@ -278,6 +285,7 @@ def cmd_sensitivity(args) -> int:
     from ..post.plots import save_figure
     from .sensitivity import sensitivities
 
+    _check_outputs(args)
     case = load_case(args.case)
     speeds = parse_speeds(args.speeds)
     chosen = args.params.strip()
@@ -310,9 +318,9 @@ def register(subparsers) -> None:
     d.add_argument("record", help="record: CSV (time, pilot_az[, speed]) or any results file")
     d.add_argument("--channel", default=None, help="channel of RECORD (default pilot_az, else the only one)")
     d.add_argument("--units", choices=("g", "m/s2"), default=None, help="units of the record where it does not carry them")
-    d.add_argument("--rate", type=float, default=None, help="sample rate [Hz] of a record without a time axis")
-    d.add_argument("--speed", type=float, default=None, help="constant speed of the record [m/s]")
-    d.add_argument("--ramp", type=float, nargs=2, default=None, metavar=("V0", "V1"), help="linear speed ramp [m/s]")
+    d.add_argument("--rate", type=positive_float, default=None, help="sample rate [Hz] of a record without a time axis")
+    d.add_argument("--speed", type=positive_float, default=None, help="constant speed of the record [m/s]")
+    d.add_argument("--ramp", type=positive_float, nargs=2, default=None, metavar=("V0", "V1"), help="linear speed ramp [m/s]")
     d.add_argument("--bands", default=None, help="upper band edges [Hz], e.g. 4,5.5,8,12 (the last band is open)")
     d.add_argument("--per-mode", action="store_true", help="one damping ratio per mode")
     d.add_argument("--rough-seeds", default=None, help="fit on synthetic rough runway realisations with these seeds")
@@ -323,11 +331,11 @@ def register(subparsers) -> None:
                         "scatters between realisations (the residual weights; at least 3 realisations in all); "
                         "auto (default): the 3 seeds after the largest --rough-seeds; none: the scatter of a Gaussian "
                         "random signal with the record's spectrum")
-    d.add_argument("--window", type=float, default=8.0, help="spectral window [s] (50 %% overlap); 0: whole record")
-    d.add_argument("--bins-per-octave", type=float, default=None, help="add fine log-frequency bins (e.g. 12)")
-    d.add_argument("--lead-in", type=float, default=5.0, help="seconds simulated before the record and dropped")
+    d.add_argument("--window", type=nonnegative_float, default=8.0, help="spectral window [s] (50 %% overlap); 0: whole record")
+    d.add_argument("--bins-per-octave", type=positive_float, default=None, help="add fine log-frequency bins (e.g. 12)")
+    d.add_argument("--lead-in", type=nonnegative_float, default=5.0, help="seconds simulated before the record and dropped")
     d.add_argument("--method", choices=("lm", "lbfgs", "adam"), default="lm")
-    d.add_argument("--max-iter", type=int, default=30)
+    d.add_argument("--max-iter", type=positive_int, default=30)
     d.add_argument("--out", default=None, help="fitted case TOML to write (not for a failed fit, see --write-failed)")
     d.add_argument("--write-failed", action="store_true",
                    help="write --out even when the fit failed (a unit error, ratios at their bounds with a poor residual)")
@@ -340,12 +348,12 @@ def register(subparsers) -> None:
     s.add_argument("--gear", required=True, help="gear name(s), comma-separated (tied)")
     s.add_argument("--params", required=True, help="Strut field names, comma-separated (e.g. orifice_area_compression)")
     s.add_argument("--speeds", required=True, help="START:STOP:COUNT or V1,V2,... [m/s]")
-    s.add_argument("--duration", type=float, default=6.0, help="assessed seconds per tuning run (after a 2 s lead-in)")
-    s.add_argument("--check-duration", type=float, default=32.0, help="seconds per exact-check run (>= 32)")
+    s.add_argument("--duration", type=positive_float, default=6.0, help="assessed seconds per tuning run (after a 2 s lead-in)")
+    s.add_argument("--check-duration", type=positive_float, default=32.0, help="seconds per exact-check run (>= 32)")
     s.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="FDP")
     s.add_argument("--static-stroke", default="0.3,0.9", help="allowed static stroke, fractions of the stroke")
-    s.add_argument("--load-factor", type=float, default=2.0, help="no bottoming at this static load factor")
-    s.add_argument("--max-iter", type=int, default=15)
+    s.add_argument("--load-factor", type=positive_float, default=2.0, help="no bottoming at this static load factor")
+    s.add_argument("--max-iter", type=positive_int, default=15)
     s.add_argument("--out", default=None, help="tuned case TOML to write (not when the constraints fail, see --write-failed)")
     s.add_argument("--write-failed", action="store_true", help="write --out even when the constraints do not hold after tuning")
     s.add_argument("--json", action="store_true", help="print one JSON object")
@@ -359,8 +367,8 @@ def register(subparsers) -> None:
                       help="parameter paths, comma- or ;-separated (commas inside [...] belong to the path), as the table prints them; 'design' (default): "
                            "strut charging, orifices and friction, tire stiffness, damping and flat-spot depth, modal "
                            "damping by Table 1 band; 'all': every float leaf")
-    sens.add_argument("--band", type=float, default=None, help="J = rms of this one-third-octave band [Hz] instead of the comfort cost")
-    sens.add_argument("--duration", type=float, default=6.0, help="assessed seconds per run (after a 2 s lead-in)")
+    sens.add_argument("--band", type=positive_float, default=None, help="J = rms of this one-third-octave band [Hz] instead of the comfort cost")
+    sens.add_argument("--duration", type=positive_float, default=6.0, help="assessed seconds per run (after a 2 s lead-in)")
     sens.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="FDP")
     sens.add_argument("--plot", default=None, help="write the tornado plot (PNG)")
     sens.add_argument("--json", action="store_true", help="print one JSON object")

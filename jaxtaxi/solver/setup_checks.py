@@ -37,6 +37,12 @@ MAX_TIRE_DEFLECTION_FRACTION = 0.25
 rated at about a third of their section height (roughly 10-15 % of the radius) and bottom on
 the rim well before a quarter of the radius."""
 
+MIN_TIRE_DEFLECTION_FRACTION = 0.002
+"""Smallest static tire deflection as a fraction of the unloaded radius (0.6 mm on a 0.3 m
+tire). Rated at about 10-15 % of the radius, a tire under even a tenth of its rating deflects
+several times this much; less means a stiffness orders of magnitude too high (a unit error),
+which also leaves the static equilibrium ill-conditioned and the contact unresolved."""
+
 MAX_FLAT_SPOT_FRACTION = 0.25
 """Deepest flat spot as a fraction of the radius: deeper cuts would reach the rim (flat spots
 from locked-wheel skids are millimetres to a few centimetres deep)."""
@@ -100,6 +106,14 @@ def check_gear_loads(model) -> np.ndarray:
                     f"a stiffness that carries the static load {wheel_load[k] / 1e3:.4g} kN per wheel: the tire would deflect "
                     f"{shown} at rest (at most {MAX_TIRE_DEFLECTION_FRACTION:.0%}; beyond it bottoms on the rim). N/m "
                     "per radial spring expected (N/mm given? or the load of the wrong gear?)",
+                )
+            if deflection[k, w] < MIN_TIRE_DEFLECTION_FRACTION * radius[k, w]:
+                raise ParameterError(
+                    _gear_field(model, k, "tire.spring_stiffness") + f" (wheel {w + 1})", float(stiffness[k, w]),
+                    f"a stiffness under which the static load {wheel_load[k] / 1e3:.4g} kN per wheel deflects the tire "
+                    f"at least {MIN_TIRE_DEFLECTION_FRACTION:.1%} of its radius ({MIN_TIRE_DEFLECTION_FRACTION * radius[k, w] * 1e3:.3g} mm); "
+                    f"this one deflects {deflection[k, w] * 1e3:.3g} mm, orders of magnitude stiffer than an aircraft "
+                    "tire (rated near 10-15 % of its radius). N/m per radial spring expected: a unit or exponent error?",
                 )
         flat = depth[k] > deflection[k]
         if flat.any():

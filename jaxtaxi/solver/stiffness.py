@@ -100,11 +100,13 @@ class StiffnessReport:
     state: str
     max_ratio: float
     stable_step: float
+    suspect: str = ""
 
     def describe(self) -> str:
         lam = self.eigenvalue
+        where = f" ({self.suspect})" if self.suspect else ""
         return (f"eigenvalue {lam.real:.4g}{lam.imag:+.4g}j 1/s (|lambda| h = {abs(lam) * self.step:.3g}) at the "
-                f"{self.state}, in {self.component}")
+                f"{self.state}, in {self.component}{where}")
 
 
 @eqx.filter_jit
@@ -142,12 +144,37 @@ def stiffness_report(model, runway, maneuver, y0: TaxiState, step: float, max_ra
     from ..runway.surface import as_surface
 
     jacs = np.asarray(linearisations(model, as_surface(runway), maneuver, y0))
-    return report_from_jacobians(jacs, TaxiState.labels(model), step, max_ratio)
+    return report_from_jacobians(jacs, model, step, max_ratio)
 
 
-def report_from_jacobians(jacs, labels, step: float, max_ratio: float = MAX_STIFFNESS_RATIO) -> StiffnessReport:
-    """The `StiffnessReport` of a fixed ``step`` [s] from the Jacobians ``jacs`` (4, n, n) of
-    `linearisations` (numpy); ``labels``: the n state component names (`TaxiState.labels`)."""
+def suspect(model, component: str) -> str:
+    """The parameters behind the state ``component`` (a `TaxiState.labels` name) with their
+    values, to name in a refusal: the axle mass for an axle coordinate, the seal parameters for
+    a friction state, the mode's frequency and damping for a modal coordinate."""
+    field, _, label = component.partition("[")
+    label = label.rstrip("]")
+    if field.startswith("q"):
+        names = list(model.airframe.mode_names)
+        k = names.index(label) - 3 if label in names else -1
+        if k < 0:
+            return ""
+        return (f"airframe mode {label}: {float(model.airframe.elastic_frequency[k]):.4g} Hz, "
+                f"damping {float(model.airframe.elastic_damping[k]):.3g}")
+    if label not in model.gear_names:
+        return ""
+    g = list(model.gear_names).index(label)
+    if field.startswith("axle"):
+        return (f"gears.{label}.axle_mass = {float(model.gears.axle_mass[g]):.4g} kg, the unsprung mass the tire, "
+                "strut and stop forces act on: a light axle (or one in the wrong unit) is a stiff term")
+    strut = model.gears.strut
+    return (f"gears.{label}.strut: presliding_displacement = {float(strut.presliding_displacement[g]):.3g} m, "
+            f"friction_lag = {float(strut.friction_lag[g]):.3g} s")
+
+
+def report_from_jacobians(jacs, model, step: float, max_ratio: float = MAX_STIFFNESS_RATIO) -> StiffnessReport:
+    """The `StiffnessReport` of a fixed ``step`` [s] for ``model`` from the Jacobians ``jacs``
+    (4, n, n) of `linearisations` (numpy)."""
+    labels = TaxiState.labels(model)
     worst = None
     for k, jac in enumerate(jacs):
         values, vectors = np.linalg.eig(jac)
@@ -163,7 +190,7 @@ def report_from_jacobians(jacs, labels, step: float, max_ratio: float = MAX_STIF
     factor, lam, component, state = worst
     ratio = 0.0 if math.isinf(factor) else 1.0 / factor
     stable = math.inf if math.isinf(factor) else step * factor * max_ratio
-    return StiffnessReport(step, ratio, lam, component, state, max_ratio, stable)
+    return StiffnessReport(step, ratio, lam, component, state, max_ratio, stable, suspect(model, component))
 
 
 _CAUSES = ("the stiff terms are the gear dampers on the axle masses (tire spring damping, the orifice at speed, bleed "

@@ -35,7 +35,6 @@ import numpy as np
 from ..errors import JaxtaxiWarning, ParameterError, SimulationError
 from ..leaves import as_float
 from ..physics.maneuver import Maneuver
-from ..physics.model import TaxiState
 from ..physics.statics import resolve_rolling_radius
 from ..runway.surface import as_surface
 from ..solver.equilibrium import static_equilibrium
@@ -127,7 +126,7 @@ def _at_rest(member, runway, maneuver, y0, residual, jacs, step, limits) -> tupl
     checks.append(("set-up check (check_static_state)", lambda: check_static_state(member, y0)))
     if jacs is not None:
         checks.append(("stiffness check (check_stiffness)", lambda: check_stiffness(
-            report_from_jacobians(jacs, TaxiState.labels(member), step, limits.max_stiffness_ratio))))
+            report_from_jacobians(jacs, member, step, limits.max_stiffness_ratio))))
     return _first_refusal(checks)
 
 

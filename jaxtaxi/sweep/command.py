@@ -144,6 +144,7 @@ def run(args) -> int:
 
 def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``sweep`` subcommand to an argparse ``subparsers`` object and return its parser."""
+    from ..cli.args import nonnegative_int
     from ..physics.model import CHANNELS
 
     parser = subparsers.add_parser("sweep", help="speed x parameter sweep into a resumable NetCDF store",
@@ -163,7 +164,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--output-rate", type=float, default=1024.0, help="output sample rate [Hz] (>= 256)")
     parser.add_argument("--solver", choices=("fixed", "adaptive"), default="fixed")
     parser.add_argument("--start-distance", type=float, default=0.0, help="runway distance of the CG at t = 0 [m]")
-    parser.add_argument("--workers", type=int, default=None, help="summary worker processes (default: cores - 1; 0: none)")
+    parser.add_argument("--workers", type=nonnegative_int, default=None, help="summary worker processes (default: cores - 1; 0: none)")
     parser.add_argument("--host-devices", type=int, default=None,
                         help="JAX CPU devices, one chunk each at a time (default: the cores, at most one per chunk; "
                              "ignored when XLA_FLAGS or JAX_NUM_CPU_DEVICES is set)")
