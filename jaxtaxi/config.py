@@ -81,6 +81,26 @@ class Case:
     source: Path
     raw: dict
 
+    def runway_for(self, *maneuvers, spans=()) -> Runway:
+        """The runway of runs of the case's model under ``maneuvers`` (and of runs whose tires
+        reach the distances ``spans``, (first, last) pairs [m] as `TaxiModel.runway_span`
+        gives them, e.g. of models with varied radii): the case's own, refused unless it covers
+        every run (jaxtaxi never extrapolates a runway), or a level one covering them all with
+        1 m to spare at each end."""
+        reach = [tuple(float(x) for x in self.model.runway_span(m)) for m in maneuvers]
+        reach += [(float(a), float(b)) for a, b in spans]
+        if not reach:
+            raise ParameterError("runway_for", "no runs", "at least one maneuver or span")
+        low, high = min(a for a, _ in reach), max(b for _, b in reach)
+        if self.runway is None:
+            return Runway.flat(length=high - low + 2.0, start=low - 1.0)
+        if low < float(self.runway.start) or high > float(self.runway.end):
+            raise ParameterError(
+                "runway", f"[{float(self.runway.start):.2f}, {float(self.runway.end):.2f}] m",
+                f"a profile covering at least [{low:.2f}, {high:.2f}] m for every run (jaxtaxi never extrapolates a runway)",
+            )
+        return self.runway
+
 
 def _keys(table: dict, where: str, required: set[str], optional: set[str] | frozenset[str] = frozenset()) -> None:
     if not isinstance(table, dict):

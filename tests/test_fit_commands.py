@@ -79,6 +79,7 @@ def test_fit_damping_command_end_to_end(tmp_path, capsys):
     assert (tmp_path / "h.csv").read_text().startswith("iteration,loss")
 
 
+@pytest.mark.slow  # one damping fit of a 32 s record: 50 s on 2 cores
 def test_a_record_in_g_labelled_m_s2_fails_the_fit_and_writes_no_case(tmp_path, capsys, monkeypatch):
     """Issue 28: the record's values are in g but its header says m/s^2. The fit must say it
     failed (the model's level is far above the record's: units?), exit 3, and write --out only

@@ -242,3 +242,16 @@ def test_measured_scatter_is_the_random_signal_scatter_where_roughness_dominates
     assert float(np.max(same[:, mid])) < 1e-12
     with pytest.raises(jt.ParameterError, match=">= 3 realisations"):
         realisation_variance(small_case.model, record, flat[:2], features, 1e-12, lead_in=2.0, solver=solver)
+
+
+def test_a_fit_fails_on_a_level_mismatch_or_a_poor_residual_at_its_bounds_only():
+    from jaxtaxi.fit.damping import LEVEL_MISMATCH_DB, POOR_FIT_CHI2, fit_failure
+
+    assert fit_failure(True, 0.22, 0.1, [("4-5.5 Hz", 0.001, 0.001)]) is None  # a flat band at its bound, a good fit
+    assert fit_failure(True, POOR_FIT_CHI2 * 2, 0.5, []) is None  # poor inside the bounds: reported, not failed
+    level = fit_failure(True, 0.5, 19.6, [])
+    assert level is not None and "19.6 dB above the record's" in level and "check the record's units" in level
+    assert "below the record's" in fit_failure(True, 0.5, -LEVEL_MISMATCH_DB - 0.1, [])
+    bound = fit_failure(True, 8.9, 0.0, [("above 12 Hz", 0.0010001, 0.001)])
+    assert bound is not None and "above 12 Hz at 0.001 (a bound)" in bound and "reduced chi-square 8.9 > 4" in bound
+    assert "non-finite" in fit_failure(False, 0.1, 0.0, [])

@@ -145,6 +145,6 @@ def test_bad_input_is_refused_before_any_work(small, tmp_path, capsys):
     assert main(["fit", "strut", case_path, "--gear", "main_left", "--params", "stroke_x", "--speeds", "15,18"]) == 2
     assert "fields of Strut" in capsys.readouterr().err
     with pytest.raises(ParameterError, match="speeds"):
-        from jaxtaxi.fit.command import parse_speeds
+        from jaxtaxi.sweep.grid import parse_speeds
 
         parse_speeds("12:24")

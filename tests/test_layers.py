@@ -4,7 +4,7 @@ The folders are the architecture (README "Architecture"); each module sits in on
 `LAYERS` and may import modules of its own layer and of the layers below it, never above:
 
     base     the lazy namespace and what everything uses: errors, leaves, constants, atomic and output_paths
-             (files), data_files
+             (files), notes (stderr), data_files
     runway   the road: profiles, files, PSDs, bump indices (jaxtaxi.runway)
     physics  the aircraft on its gears and the pure vector field (jaxtaxi.physics)
     cases    what builds a model: case files (config), Nastran decks (nastran), parameter paths (params)
@@ -60,6 +60,7 @@ PLACES = [
     ("jaxtaxi.constants", "base"),
     ("jaxtaxi.atomic", "base"),
     ("jaxtaxi.output_paths", "base"),
+    ("jaxtaxi.notes", "base"),
     ("jaxtaxi.data_files", "base"),
 ]
 """(fnmatch pattern of module names, layer): the first pattern that matches places a module."""
@@ -318,3 +319,41 @@ def test_scripts_import_existing_modules():
                 if target not in MODULES:
                     stale.append(f"{path.relative_to(ROOT)}:{line}: {target}")
     assert not stale, "imports of modules that do not exist:\n" + "\n".join(stale)
+
+
+CLI_HELPERS = ("_note", "note", "_enable_x64", "enable_x64", "_runway_for", "runway_for", "parse_speeds",
+               "check_output_file", "check_output_folder", "check_out", "add_json_option", "add_output_rate_option")
+"""Helpers of the command line that must each be defined once in the package."""
+
+
+def _definitions() -> dict[str, list[str]]:
+    found: dict[str, list[str]] = {}
+    for module, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                found.setdefault(node.name, []).append(f"{module}:{node.lineno}")
+    return found
+
+
+def test_each_command_line_helper_is_defined_once():
+    found = _definitions()
+    twice = {name: found[name] for name in CLI_HELPERS if len(found.get(name, [])) > 1}
+    assert not twice, twice
+    assert not [name for name in ("_note", "_enable_x64") if name in found], "use jaxtaxi.notes.note and cli.float64.enable_x64"
+
+
+def _calls_adding(option: str):
+    for module, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "add_argument"
+                    and node.args and isinstance(node.args[0], ast.Constant) and node.args[0].value == option):
+                yield f"{module}:{node.lineno}"
+
+
+def test_shared_options_are_declared_once_and_the_default_rate_is_one_constant():
+    assert list(_calls_adding("--json")) == ["jaxtaxi.cli.args:" + str(next(_calls_adding("--json")).split(":")[1])]
+    assert len(list(_calls_adding("--output-rate"))) == 1
+    literal = [f"{module}:{node.lineno}" for module, path in MODULES.items() if module != "jaxtaxi.testing.numpy_reference"
+               for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, ast.Constant) and node.value == 1024.0
+               and isinstance(node.value, float)]
+    assert literal == [next(m for m in literal if m.startswith("jaxtaxi.constants:"))], literal

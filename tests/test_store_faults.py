@@ -128,3 +128,16 @@ def test_a_read_only_finished_store_is_still_reported_complete(reference, tmp_pa
 
 def test_the_lock_of_a_finished_sweep_is_gone_with_its_parts(reference):
     assert not reference.with_name("study.nc.parts").exists()
+
+
+def test_a_store_without_checksums_holding_absurd_values_is_not_drawn(reference, tmp_path):
+    import xarray as xr
+
+    with xr.open_dataset(reference, engine="h5netcdf", decode_cf=False) as ds:
+        ds = ds.load()
+    ds["pilot_az"].values.flat[7] = 1.9e307  # as a store written before checksums, then damaged
+    out = tmp_path / "old.nc"
+    ds.to_netcdf(out, engine="h5netcdf", encoding={n: {"_FillValue": None} for n in ds.variables if ds[n].dtype.kind == "f"})
+    with pytest.raises(ResultsFileError, match=r"max \|a_z\| 1.9e\+307 m/s\^2.*the store is damaged"):
+        draw_figures(out, tmp_path)
+    assert not list(tmp_path.glob("*.png"))

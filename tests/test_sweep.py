@@ -4,8 +4,8 @@ every bad input refused before any integration.
 
 One small study is shared: the example aircraft at 12 and 16 m/s x main-strut pressures
 (2.75 MPa, and 1 kPa, which cannot hold the aircraft up: refused by the gear-load check) x
-tire-spring stiffness scaled by 1, 1.5 and 1e5 (no start equilibrium: refused by the
-equilibrium check), 1 s at 256 Hz, chunks of 4 (12 members, 3 chunks, the last padded).
+tire-spring stiffness scaled by 1, 1.5 and 1e5 (a static deflection of 0.3 um: refused by
+the tire-deflection check), 1 s at 256 Hz, chunks of 4 (12 members, 3 chunks, the last padded).
 """
 
 import json
@@ -118,7 +118,8 @@ def test_grid_shapes_coordinates_and_failed_members(study):
     diagnosis = ds["diagnosis"].values
     assert all(d.startswith("set-up check (check_run): gears.main_left.strut.extended_pressure = 1000.0 is invalid")
                for d in diagnosis[:, 1, :].ravel())
-    assert all(d.startswith("set-up check (check_equilibrium): static equilibrium not found") for d in diagnosis[:, 0, 2])
+    assert all(d.startswith("set-up check (check_run): gears.nose.tire.spring_stiffness (wheel 1) = 8400000000.0 "
+                            "is invalid") and "unit or exponent error" in d for d in diagnosis[:, 0, 2])
     assert (diagnosis[good] == "").all()
     assert len(outcome["failed"]) == 8 and outcome["chunks_integrated"] == 3
     assert {"member": f"speed=16 m/s, {PRESSURE}=1000, {STIFFNESS}*=1.5", "status": "refused",

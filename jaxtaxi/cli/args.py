@@ -59,3 +59,16 @@ def sample_rate(text: str) -> float:
         raise argparse.ArgumentTypeError(
             f"{value!r} is invalid: valid range is [{MIN_SAMPLE_RATE:g}, inf) Hz (bands up to 89 Hz need it)")
     return value
+
+
+def add_json_option(parser: argparse.ArgumentParser, what: str = "the result") -> None:
+    """``--json``: print ``what`` as one JSON object on stdout (errors too, see `jaxtaxi.cli.errors`)."""
+    parser.add_argument("--json", action="store_true", help=f"print {what} as one JSON object")
+
+
+def add_output_rate_option(parser: argparse.ArgumentParser) -> None:
+    """``--output-rate``: the output sample rate [Hz], checked by `sample_rate`."""
+    from ..constants import DEFAULT_OUTPUT_RATE, MIN_SAMPLE_RATE
+
+    parser.add_argument("--output-rate", type=sample_rate, default=DEFAULT_OUTPUT_RATE,
+                        help=f"output sample rate [Hz] (>= {MIN_SAMPLE_RATE:g}; default {DEFAULT_OUTPUT_RATE:g})")

@@ -5,26 +5,16 @@ comfort verdict over random flat-spot phases (``envelope``). Registered by `jaxt
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .args import nonnegative_float, positive_float, positive_int, sample_rate
+from ..constants import DEFAULT_OUTPUT_RATE
+from ..notes import note
+from .args import add_json_option, add_output_rate_option, nonnegative_float, positive_float, positive_int
 from .errors import print_json
 from .float64 import enable_x64
-
-
-def _note(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
-def _runway_for(case, maneuver):
-    from ..runway import Runway
-
-    return case.runway if case.runway is not None else Runway.flat_for(case.model, maneuver)
-
 
 SOLVERS = ("fixed", "adaptive", "accurate")
 """``--solver`` choices: the default fixed 1/2048 s, error-controlled rtol 1e-4, fixed 1/4096 s."""
@@ -52,9 +42,9 @@ def run_case(case, maneuver, *, output_rate, channels, solver_method, progress=T
     from ..solver.integrate import simulate
     from ..solver.run_budget import RunLimits
 
-    runway = _runway_for(case, maneuver)
+    runway = case.runway_for(maneuver)
     solver = solver_options(solver_method, max_step)
-    _note(f"jaxtaxi: {case.name}: {maneuver.duration:g} s of taxi: checking, compiling and solving ...")
+    note(f"jaxtaxi: {case.name}: {maneuver.duration:g} s of taxi: checking, compiling and solving ...")
     start = time.perf_counter()
     response = simulate(
         case.model,
@@ -148,9 +138,9 @@ def _solver_step(args, case, maneuver):
     from ..solver.stiffness import stable_step
 
     default = SolverOptions().max_step
-    step = min(default, adequate_step(case.model, maneuver), stable_step(case.model, _runway_for(case, maneuver), maneuver))
+    step = min(default, adequate_step(case.model, maneuver), stable_step(case.model, case.runway_for(maneuver), maneuver))
     k = steps_per_sample(args.output_rate, SolverOptions(max_step=step))
-    _note(f"jaxtaxi: --auto-step: fixed step {1 / (args.output_rate * k):.3g} s ({k} per output sample"
+    note(f"jaxtaxi: --auto-step: fixed step {1 / (args.output_rate * k):.3g} s ({k} per output sample"
           f"{'; the default' if step == default else ''}) for {float(max(maneuver.start_speed, maneuver.end_speed)):g} m/s")
     return step
 
@@ -224,9 +214,9 @@ def cmd_demo(args) -> int:
     channels = ["strut_stroke", "strut_force", "tire_force_z"]
     results = out_dir / f"demo_results.{args.format}"
     try:
-        response, summary, _ = run_case(case, maneuver, output_rate=1024.0, channels=channels, solver_method="fixed")
+        response, summary, _ = run_case(case, maneuver, output_rate=DEFAULT_OUTPUT_RATE, channels=channels, solver_method="fixed")
     except RunInterrupted as stop:
-        raise _keep_partial(stop, results, case, maneuver, 1024.0, "fixed") from None
+        raise _keep_partial(stop, results, case, maneuver, DEFAULT_OUTPUT_RATE, "fixed") from None
     phases = current_phases(case.model)
     summary["flat_spot_phases_rad"] = np.asarray(phases.flat_spot_phase).round(3).tolist()
     summary["rolling_radius_m"] = np.asarray(phases.rolling_radius).round(5).tolist()
@@ -234,13 +224,13 @@ def cmd_demo(args) -> int:
     amplitude = stroke_rate_amplitude(response.time, response.channels["strut_stroke"])
     summary["stroke_rate_amplitude_m_s"] = amplitude.round(4).tolist()
     for key, v in (("ground_modes", None), ("ground_modes_taxiing", amplitude)):
-        modes = ground_modes(case.model, _runway_for(case, maneuver), float(maneuver.start_distance), v)
+        modes = ground_modes(case.model, case.runway_for(maneuver), float(maneuver.start_distance), v)
         low = modes.frequency_hz < 20.0
         summary[key] = [
             {"frequency_hz": round(float(f), 4), "damping_ratio": round(float(z), 5), "dominant": name}
             for f, z, name in zip(modes.frequency_hz[low], modes.damping_ratio[low], np.asarray(modes.dominant)[low])
         ]
-    path = _write_run(results, case, maneuver, response, 1024.0, "fixed", summary)
+    path = _write_run(results, case, maneuver, response, DEFAULT_OUTPUT_RATE, "fixed", summary)
     save_figure(time_history(response.time, response.pilot_az, response.speed), out_dir / "demo_time_history.png")
     save_figure(spectrogram(response.time, response.pilot_az, response.speed), out_dir / "demo_spectrogram.png")
     summary["results_file"] = str(path)
@@ -248,7 +238,7 @@ def cmd_demo(args) -> int:
     try:
         comfort = comfort_for_demo(response.time, response.pilot_az, out_dir)
     except ComfortError as err:  # e.g. a record too short for the 1 Hz band
-        _note(f"jaxtaxi demo: comfort check skipped: {err}")
+        note(f"jaxtaxi demo: comfort check skipped: {err}")
         comfort = None
     if args.json:
         print_json({**summary, "comfort": comfort})
@@ -277,9 +267,9 @@ def cmd_envelope(args) -> int:
 
     case = load_case(args.config)
     maneuver = _maneuver(args)
-    _note(f"jaxtaxi: {case.name}: {args.draws} phase draws of {maneuver.duration:g} s ...")
+    note(f"jaxtaxi: {case.name}: {args.draws} phase draws of {maneuver.duration:g} s ...")
     start = time.perf_counter()
-    envelope = phase_envelope(case.model, _runway_for(case, maneuver), maneuver, draws=args.draws, seed=args.seed,
+    envelope = phase_envelope(case.model, case.runway_for(maneuver), maneuver, draws=args.draws, seed=args.seed,
                               radius_spread=args.radius_spread, boundary=args.boundary, output_rate=args.output_rate,
                               solver=solver_options(args.solver))
     summary = {**envelope.summary(), "wall_time_s": time.perf_counter() - start}
@@ -303,7 +293,7 @@ def register(sub) -> None:
     sim = sub.add_parser("simulate", help="simulate a taxi run of a case file")
     sim.add_argument("config", help="case TOML file (see data/gbj18.toml)")
     _add_maneuver_arguments(sim)
-    sim.add_argument("--output-rate", type=sample_rate, default=1024.0, help="output sample rate [Hz] (>= 256)")
+    add_output_rate_option(sim)
     sim.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNELS) - {"pilot_az"}),
                      help="extra output channels (pilot_az is always written)")
     sim.add_argument("--solver", choices=SOLVERS, default="fixed",
@@ -316,7 +306,7 @@ def register(sub) -> None:
                      help="refuse runs estimated to take longer (wall hours on a 2-core CPU; default 2)")
     sim.add_argument("--out", help="results file; its extension picks the format (.npz, .mat, .nc, .csv); "
                      "default CONFIG-stem.results.npz here")
-    sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    add_json_option(sim, "the summary")
     sim.set_defaults(func=cmd_simulate)
 
     demo = sub.add_parser("demo", help="run the shipped example aircraft and write figures")
@@ -327,7 +317,7 @@ def register(sub) -> None:
                       help="ramp duration [s] (>= 31.2 s for the comfort check)")
     demo.add_argument("--format", choices=[suffix[1:] for suffix in FORMATS], default="npz",
                       help="format of the results file demo_results.FORMAT")
-    demo.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    add_json_option(demo, "the summary")
     demo.set_defaults(func=cmd_demo)
 
     env = sub.add_parser("envelope", help="comfort verdict over random flat-spot phases (worst, median, best)")
@@ -338,7 +328,7 @@ def register(sub) -> None:
     env.add_argument("--radius-spread", type=nonnegative_float, default=0.0,
                      help="per-wheel rolling-radius spread, relative (e.g. 0.005): lets the phases drift")
     env.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="RC", help="ANSI boundary of the margins")
-    env.add_argument("--output-rate", type=float, default=1024.0, help="output sample rate [Hz]")
+    add_output_rate_option(env)
     env.add_argument("--solver", choices=SOLVERS, default="fixed")
-    env.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(env, "the envelope")
     env.set_defaults(func=cmd_envelope)

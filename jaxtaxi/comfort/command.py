@@ -161,6 +161,8 @@ def run(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``comfort`` subcommand to an argparse ``subparsers`` object and return its parser."""
+    from ..cli.args import add_json_option
+
     parser = subparsers.add_parser(
         "comfort",
         help="ANSI S3.18-1979 / ISO 2631 comfort check of a pilot a_z record",
@@ -179,6 +181,6 @@ def register(subparsers) -> argparse.ArgumentParser:
                         help="boundary of the verdict ('discomfort'; default RC, reduced comfort); margins are shown "
                              "against all three")
     parser.add_argument("--out", default=None, help="folder for the PNG figures (default: beside INPUT)")
-    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    add_json_option(parser, "the check (instead of the table)")
     parser.set_defaults(func=run)
     return parser

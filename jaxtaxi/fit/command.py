@@ -22,14 +22,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from ..cli.args import nonnegative_float, positive_float, positive_int
+from ..cli.args import add_json_option, nonnegative_float, positive_float, positive_int
+from ..cli.float64 import enable_x64
 from ..errors import ParameterError
+from ..notes import note
 
 SENSITIVITY_HELP = """\
 Normalised sensitivities d ln J / d ln p (the percent change of J per percent of p) of the
@@ -57,32 +58,6 @@ def split_paths(text: str) -> list[str]:
     return [p for p in paths + [current.strip()] if p]
 
 
-def _enable_x64() -> None:
-    import jax
-
-    jax.config.update("jax_enable_x64", True)
-
-
-def _note(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
-def parse_speeds(text: str) -> np.ndarray:
-    """``"12:24:13"`` (13 speeds from 12 to 24 m/s) or ``"12,15,18"``."""
-    try:
-        if ":" in text:
-            lo, hi, n = text.split(":")
-            if int(n) < 1:
-                raise ValueError
-            speeds = np.linspace(float(lo), float(hi), int(n))
-        else:
-            speeds = np.array([float(v) for v in text.split(",")])
-    except ValueError:
-        raise ParameterError("--speeds", text, "START:STOP:COUNT (e.g. 12:24:13) or a list V1,V2,... [m/s]") from None
-    if speeds.size == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise ParameterError("--speeds", text, "positive speeds [m/s]")
-    return speeds
-
 
 def _floats(text: str, option: str, count: int | None = None) -> list[float]:
     """Comma-separated numbers (exactly ``count`` of them when given)."""
@@ -96,7 +71,7 @@ def _floats(text: str, option: str, count: int | None = None) -> list[float]:
 
 
 def _progress(it, loss, gnorm):
-    _note(f"  iteration {it:3d}  loss {loss:.6g}  |gradient| {gnorm:.3g}")
+    note(f"  iteration {it:3d}  loss {loss:.6g}  |gradient| {gnorm:.3g}")
 
 
 def fit_runways(case, record, seeds, lead_in, roughness="typical"):
@@ -116,7 +91,7 @@ def fit_runways(case, record, seeds, lead_in, roughness="typical"):
 
 
 def cmd_fit_damping(args) -> int:
-    _enable_x64()
+    enable_x64()
     from ..comfort.command import load_input
     from ..config import load_case
     from .case_file import write_damping_case
@@ -148,7 +123,7 @@ def cmd_fit_damping(args) -> int:
         raise ParameterError("--scatter-seeds", args.scatter_seeds, f"seeds other than the --rough-seeds {seeds}")
     scatter_runways = fit_runways(case, record, scatter_seeds, args.lead_in, args.roughness) if scatter_seeds else None
     edges = _floats(args.bands, "--bands") if args.bands is not None else None
-    _note(f"jaxtaxi fit damping: {case.name}: record {record.duration:.1f} s, {record.start_speed:.2f} -> "
+    note(f"jaxtaxi fit damping: {case.name}: record {record.duration:.1f} s, {record.start_speed:.2f} -> "
           f"{record.end_speed:.2f} m/s, {len(runways)} runway realisation(s); compiling and fitting ...")
     fit = fit_damping(case.model, record, runways, edges=edges, per_mode=args.per_mode, window=args.window,
                       bins_per_octave=args.bins_per_octave, lead_in=args.lead_in, scatter_runways=scatter_runways,
@@ -204,24 +179,24 @@ def _may_write(args, failure: str | None, summary: dict, key: str) -> bool:
     if failure is None:
         return True
     if args.write_failed:
-        _note(f"jaxtaxi: --write-failed: writing {args.out} although {failure}")
+        note(f"jaxtaxi: --write-failed: writing {args.out} although {failure}")
         return True
     summary[key] = None
     summary["not_written"] = f"{args.out}: not written, the result failed ({failure}); --write-failed writes it anyway"
-    _note("jaxtaxi: " + summary["not_written"])
+    note("jaxtaxi: " + summary["not_written"])
     return False
 
 
 def _case_runway(case, speeds, duration, lead_in):
-    from ..runway import Runway
+    """The case's runway (or a level one) for runs at the fastest of ``speeds`` [m/s] over
+    ``duration`` [s] after ``lead_in`` [s] (`jaxtaxi.config.Case.runway_for`)."""
+    from ..physics.maneuver import Maneuver
 
-    if case.runway is not None:
-        return case.runway
-    return Runway.flat(length=float(np.max(speeds)) * (duration + lead_in) + 60.0, start=-30.0)
+    return case.runway_for(Maneuver.constant(float(np.max(speeds)), duration + lead_in))
 
 
 def cmd_fit_strut(args) -> int:
-    _enable_x64()
+    enable_x64()
     from ..config import load_case
     from .case_file import write_strut_case
     from .strut import StrutConstraints, critical_speed, exact_margins, strut_parameters, tune_struts
@@ -229,6 +204,8 @@ def cmd_fit_strut(args) -> int:
     start = time.perf_counter()
     _check_outputs(args)
     case = load_case(args.case)
+    from ..sweep.grid import parse_speeds
+
     speeds = parse_speeds(args.speeds)
     gears = [g.strip() for g in args.gear.split(",") if g.strip()]
     fields = [p.strip() for p in args.params.split(",") if p.strip()]
@@ -237,13 +214,13 @@ def cmd_fit_strut(args) -> int:
     strut_parameters(case.model, gears, fields)  # refuse unknown gears and fields before any run
     check_duration = max(args.check_duration, 32.0)
     runway = _case_runway(case, speeds, max(args.duration, check_duration), 2.0)
-    _note(f"jaxtaxi fit strut: {case.name}: exact ANSI check at {speeds.size} speeds before tuning ...")
+    note(f"jaxtaxi fit strut: {case.name}: exact ANSI check at {speeds.size} speeds before tuning ...")
     before = exact_margins(case.model, runway, speeds, boundary=args.boundary, duration=check_duration)
-    _note(f"  worst {args.boundary} margin {before['margin'].max():.3g} at {critical_speed(before):g} m/s; tuning ...")
+    note(f"  worst {args.boundary} margin {before['margin'].max():.3g} at {critical_speed(before):g} m/s; tuning ...")
     tuning = tune_struts(case.model, runway, gears=gears, fields=fields, speeds=speeds, duration=args.duration,
                          boundary=args.boundary, exposure=check_duration, constraints=constraints,
                          max_iter=args.max_iter, progress=_progress)
-    _note("  exact ANSI check after tuning ...")
+    note("  exact ANSI check after tuning ...")
     after = exact_margins(tuning.model, runway, speeds, boundary=args.boundary, duration=check_duration)
     summary = tuning.to_dict()
     crit = int(np.argmax(before["margin"]))
@@ -280,18 +257,20 @@ def cmd_fit_strut(args) -> int:
 
 
 def cmd_sensitivity(args) -> int:
-    _enable_x64()
+    enable_x64()
     from ..config import load_case
     from ..post.plots import save_figure
     from .sensitivity import sensitivities
 
     _check_outputs(args)
     case = load_case(args.case)
+    from ..sweep.grid import parse_speeds
+
     speeds = parse_speeds(args.speeds)
     chosen = args.params.strip()
     paths = chosen if chosen in ("design", "all") else split_paths(chosen)
     runway = _case_runway(case, speeds, args.duration, 2.0)
-    _note(f"jaxtaxi sensitivity: {case.name}: {speeds.size} speeds, reverse mode through {args.duration:g} s runs ...")
+    note(f"jaxtaxi sensitivity: {case.name}: {speeds.size} speeds, reverse mode through {args.duration:g} s runs ...")
     result = sensitivities(case.model, runway, speeds, paths=paths, band=args.band, duration=args.duration,
                            boundary=args.boundary)
     summary = result.to_dict()
@@ -340,7 +319,7 @@ def register(subparsers) -> None:
     d.add_argument("--write-failed", action="store_true",
                    help="write --out even when the fit failed (a unit error, ratios at their bounds with a poor residual)")
     d.add_argument("--history", default=None, help="write the iteration history (.json or .csv)")
-    d.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(d, "the fit")
     d.set_defaults(func=_window_option(cmd_fit_damping))
 
     s = sub.add_parser("strut", help="tune strut parameters for comfort over speeds")
@@ -356,7 +335,7 @@ def register(subparsers) -> None:
     s.add_argument("--max-iter", type=positive_int, default=15)
     s.add_argument("--out", default=None, help="tuned case TOML to write (not when the constraints fail, see --write-failed)")
     s.add_argument("--write-failed", action="store_true", help="write --out even when the constraints do not hold after tuning")
-    s.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(s, "the tuning")
     s.set_defaults(func=cmd_fit_strut)
 
     sens = subparsers.add_parser("sensitivity", help="normalised sensitivities of the comfort cost",
@@ -371,7 +350,7 @@ def register(subparsers) -> None:
     sens.add_argument("--duration", type=positive_float, default=6.0, help="assessed seconds per run (after a 2 s lead-in)")
     sens.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="FDP")
     sens.add_argument("--plot", default=None, help="write the tornado plot (PNG)")
-    sens.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(sens, "the sensitivities")
     sens.set_defaults(func=cmd_sensitivity)
 
 

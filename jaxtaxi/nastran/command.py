@@ -29,6 +29,8 @@ DIRECTIONS = ("x", "y", "z", "rx", "ry", "rz")
 
 def register(subparsers) -> None:
     """Add the ``modes`` sub-command to an argparse subparsers object."""
+    from ..cli.args import add_json_option
+
     parser = subparsers.add_parser("modes", help="normal modes of a Nastran BDF (like SOL 103), or of SOL 103 results (OP2/f06)",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("model", type=Path, help="Nastran bulk data file (BDF/DAT), or SOL 103 results (.op2 or .f06)")
@@ -37,7 +39,7 @@ def register(subparsers) -> None:
     parser.add_argument("--subcase", type=positive_int, default=None, help="subcase of the results (default: the only one)")
     parser.add_argument("--rigid-below", type=nonnegative_float, default=0.1, metavar="HZ",
                         help="results: roots below this frequency are rigid-body modes (default 0.1 Hz)")
-    parser.add_argument("--json", action="store_true", help="print the mode table as one JSON object")
+    add_json_option(parser, "the mode table")
     parser.add_argument("--out", type=Path, default=None,
                         help="folder for mode-shape PNGs (default: MODEL_modes next to the working folder)")
     parser.add_argument("--n-modes", type=positive_int, default=None,

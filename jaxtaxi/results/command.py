@@ -32,6 +32,8 @@ def run(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``convert`` subcommand to an argparse ``subparsers`` object and return its parser."""
+    from ..cli.args import add_json_option
+
     known = ", ".join(FORMATS)
     parser = subparsers.add_parser(
         "convert",
@@ -41,6 +43,6 @@ def register(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument("input", help=f"results file or record ({known})")
     parser.add_argument("output", help=f"file to write; its extension picks the format ({known})")
-    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary line")
+    add_json_option(parser, "the summary (instead of one line)")
     parser.set_defaults(func=run)
     return parser

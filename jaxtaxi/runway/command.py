@@ -22,6 +22,8 @@ from .surface import remove_mean_slope
 
 def register(subparsers) -> None:
     """Add the ``runway`` subcommand to an argparse subparsers object."""
+    from ..cli.args import add_json_option
+
     p = subparsers.add_parser("runway", help="generate (from a PSD) or load a runway profile; CSV + PSD plot",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     src = p.add_mutually_exclusive_group(required=True)
@@ -42,7 +44,7 @@ def register(subparsers) -> None:
     p.add_argument("--remove-slope", action="store_true", help="remove the least-squares mean slope")
     p.add_argument("--out", type=Path, default=Path("runway.csv"), help="output CSV (the PNG goes beside it)")
     p.add_argument("--out-units", default="m,m", help="units of the written CSV: DIST,ELEV (default m,m)")
-    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_json_option(p, "the profile's statistics")
     p.set_defaults(func=run)
 
 

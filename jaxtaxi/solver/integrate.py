@@ -27,7 +27,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..constants import MIN_SAMPLE_RATE
+from ..constants import DEFAULT_OUTPUT_RATE, MIN_SAMPLE_RATE
 from ..errors import ParameterError, check_positive
 from ..physics.maneuver import Maneuver
 from ..physics.model import TaxiModel, TaxiState, check_channels, outputs, vector_field
@@ -173,7 +173,7 @@ def solve(
     runway: Runway,
     maneuver: Maneuver,
     *,
-    output_rate: float = 1024.0,
+    output_rate: float = DEFAULT_OUTPUT_RATE,
     channels: tuple[str, ...] = ("pilot_az",),
     solver: SolverOptions = SolverOptions(),
 ):
@@ -276,7 +276,7 @@ def simulate(
     runway: Runway,
     maneuver: Maneuver,
     *,
-    output_rate: float = 1024.0,
+    output_rate: float = DEFAULT_OUTPUT_RATE,
     channels: tuple[str, ...] = ("pilot_az",),
     solver: SolverOptions = SolverOptions(),
     progress: bool = False,

@@ -126,7 +126,7 @@ def available_memory() -> float | None:
         with open("/proc/meminfo") as fh:
             for line in fh:
                 if line.startswith("MemAvailable:"):
-                    return float(line.split()[1]) * 1024.0
+                    return float(line.split()[1]) * 1024  # kB
     except OSError:
         pass
     try:

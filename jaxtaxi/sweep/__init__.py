@@ -24,6 +24,7 @@ import dataclasses
 
 import numpy as np
 
+from ..constants import DEFAULT_OUTPUT_RATE
 from ..errors import ParameterError, SimulationError
 from ..leaves import as_float
 from ..physics.maneuver import Maneuver
@@ -79,7 +80,7 @@ def sweep_speeds(
     *,
     end_speeds=None,
     start_distance: float = 0.0,
-    output_rate: float = 1024.0,
+    output_rate: float = DEFAULT_OUTPUT_RATE,
     channels: tuple[str, ...] = ("pilot_az",),
     solver: SolverOptions = SolverOptions(),
     chunk_size: int = 32,

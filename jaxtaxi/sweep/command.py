@@ -22,12 +22,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-
-def _note(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
+from ..notes import note
 
 
 def _plot_only(args) -> int:
@@ -39,8 +36,8 @@ def _plot_only(args) -> int:
     if not path.is_file() or stored_spec(path) is None:
         raise ParameterError("--plot", str(path), "an existing sweep store (.nc written by jaxtaxi sweep)")
     written, skipped = draw_figures(path, args.figures)
-    for note in skipped:
-        _note(f"jaxtaxi sweep: {note}")
+    for reason in skipped:
+        note(f"jaxtaxi sweep: {reason}")
     if args.json:
         print(json.dumps({"store": str(path), "figures": written, "skipped": skipped}))
     else:
@@ -89,7 +86,7 @@ def run(args) -> int:
                       channels=tuple(args.channels), solver=SolverOptions(method=args.solver), chunk=args.chunk,
                       layout=layout, force=args.force)
     if layout.is_writer:
-        _note(f"jaxtaxi sweep: {case.name}: {grid.size} members {grid.shape} in {plan.n_chunks} chunks of {plan.chunk} "
+        note(f"jaxtaxi sweep: {case.name}: {grid.size} members {grid.shape} in {plan.n_chunks} chunks of {plan.chunk} "
               f"({layout.describe()}); estimated {plan.estimate.describe()}"
               + ("" if plan.comfort else "; records shorter than 31.2 s: no comfort check"))
     outcome = run_sweep(plan, args.out, layout=layout, workers=args.workers, progress=not args.json)
@@ -128,8 +125,8 @@ def run(args) -> int:
             print(f"wall time    {outcome.wall_s:.1f} s")
             if figures:
                 print("figures      " + ", ".join(figures))
-        for note in skipped:
-            _note(f"jaxtaxi sweep: {note}")
+        for reason in skipped:
+            note(f"jaxtaxi sweep: {reason}")
     elif args.json:  # the other processes' own share (the summary of the study is process 0's)
         print(json.dumps({"process": layout.process_index, "processes": layout.process_count,
                           "chunks_integrated": outcome.chunks_integrated, "store": str(outcome.path),
@@ -137,14 +134,14 @@ def run(args) -> int:
     all_failed = len(outcome.failed) == outcome.members
     if all_failed and layout.is_writer:
         first = outcome.failed[0]
-        _note(f"jaxtaxi sweep: error: every member failed ({outcome.members} of {outcome.members}); the first, "
+        note(f"jaxtaxi sweep: error: every member failed ({outcome.members} of {outcome.members}); the first, "
               f"{first['member']}: {first['status']}: {first['diagnosis']}")
     return 1 if all_failed or (args.strict and outcome.failed) else 0
 
 
 def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``sweep`` subcommand to an argparse ``subparsers`` object and return its parser."""
-    from ..cli.args import nonnegative_int
+    from ..cli.args import add_json_option, add_output_rate_option, nonnegative_int
     from ..physics.model import CHANNELS
 
     parser = subparsers.add_parser("sweep", help="speed x parameter sweep into a resumable NetCDF store",
@@ -161,7 +158,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--chunk", type=int, default=32, help="members per compiled, vmapped chunk (default 32)")
     parser.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNELS) - {"pilot_az"}),
                         help="extra channels saved per member (pilot_az always)")
-    parser.add_argument("--output-rate", type=float, default=1024.0, help="output sample rate [Hz] (>= 256)")
+    add_output_rate_option(parser)
     parser.add_argument("--solver", choices=("fixed", "adaptive"), default="fixed")
     parser.add_argument("--start-distance", type=float, default=0.0, help="runway distance of the CG at t = 0 [m]")
     parser.add_argument("--workers", type=nonnegative_int, default=None, help="summary worker processes (default: cores - 1; 0: none)")
@@ -176,6 +173,6 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--coordinator", metavar="HOST:PORT", help="jax.distributed coordinator (several processes)")
     parser.add_argument("--num-processes", type=int, help="number of processes (with --coordinator)")
     parser.add_argument("--process-id", type=int, help="this process's id 0..N-1 (with --coordinator)")
-    parser.add_argument("--json", action="store_true", help="print one JSON object (the study's summary on process 0, its own share on the others)")
+    add_json_option(parser, "the study's summary (process 0; the others: their own share)")
     parser.set_defaults(func=run)
     return parser

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..comfort import check_comfort
 from ..comfort.bands import design_filter_bank
-from ..constants import STANDARD_GRAVITY
+from ..constants import DEFAULT_OUTPUT_RATE, STANDARD_GRAVITY
 from ..errors import ParameterError, check_range
 from ..physics.gear import stack
 from ..physics.maneuver import Maneuver
@@ -126,7 +126,7 @@ def phase_envelope(
     seed: int = 0,
     radius_spread: float = 0.0,
     boundary: str = "RC",
-    output_rate: float = 1024.0,
+    output_rate: float = DEFAULT_OUTPUT_RATE,
     solver: SolverOptions = SolverOptions(),
     chunk_size: int = 16,
 ) -> PhaseEnvelope:

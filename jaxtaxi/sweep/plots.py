@@ -183,6 +183,24 @@ FIGURES = {"comfort_map": comfort_map, "rms_vs_speed": rms_vs_speed, "band_water
 """Figure name -> function of the store."""
 
 
+IMPLAUSIBLE_ACCELERATION = 1e4
+"""Largest |pilot a_z| [m/s^2] (about 1000 g) a store may hold; beyond it the store is damaged
+(a store written before parts and stores carried checksums) and is not drawn."""
+
+
+def _check_plausible(ds, store) -> None:
+    """Refuse a store whose pilot a_z holds values no run can give (NaN marks failed members)."""
+    from ..results.errors import ResultsFileError
+
+    if "pilot_az" not in ds:
+        return
+    values = np.abs(ds["pilot_az"].values)
+    worst = float(np.nanmax(values)) if np.isfinite(values).any() or np.isinf(values).any() else 0.0
+    if not worst <= IMPLAUSIBLE_ACCELERATION:
+        raise ResultsFileError(f"{store}: variable pilot_az", f"max |a_z| {worst:.3g} m/s^2",
+                               f"values below {IMPLAUSIBLE_ACCELERATION:g} m/s^2 (about 1000 g); the store is damaged")
+
+
 def draw_figures(store, out_dir=None) -> tuple[list[str], list[str]]:
     """Draw every figure of the store ``store`` as ``STEM.NAME.png`` in ``out_dir`` (default:
     beside the store); returns (paths written, notes on figures skipped)."""
@@ -192,6 +210,7 @@ def draw_figures(store, out_dir=None) -> tuple[list[str], list[str]]:
     verify(store)  # a damaged store is refused by name, not drawn
     with xr.open_dataset(store, engine="h5netcdf") as ds:
         ds = ds.load()
+    _check_plausible(ds, store)
     ds = ds.sortby(["speed", *_vary_dims(ds)])  # members in any order; the figures want rising axes
     for name, draw in FIGURES.items():
         fig = draw(ds)

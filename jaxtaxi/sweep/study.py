@@ -11,7 +11,6 @@ import dataclasses
 import json
 import math
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -21,6 +20,7 @@ import xarray as xr
 from ..comfort import BOUNDARIES
 from ..comfort.bands import third_octave_bands
 from ..config import Case
+from ..constants import DEFAULT_OUTPUT_RATE
 from ..errors import ParameterError
 from ..leaves import as_float
 from ..physics.maneuver import Maneuver
@@ -131,24 +131,14 @@ def estimate(model, grid: Grid, duration, output_rate, solver, saved, computed, 
 
 
 def _runway_for(case, model, grid: Grid, changes, duration, start_distance) -> Runway:
-    """The case's runway (checked to cover every member) or a level one that does."""
+    """`jaxtaxi.config.Case.runway_for` the fastest member, with the reach of every varied
+    radius or station."""
     fastest = int(np.argmax(grid.speeds + grid.end_speeds))
     longest = Maneuver(grid.speeds[fastest], grid.end_speeds[fastest], float(duration), start_distance)
-    first, last = (float(x) for x in model.runway_span(longest))
-    low, high = first, last
+    spans = [model.runway_span(longest)]
     for change, vary in zip(changes, grid.varies):  # a varied radius or station moves the reach
-        for value in vary.values:
-            f, la = (float(x) for x in change.apply(model, value).runway_span(longest))
-            low, high = low + min(0.0, f - first), high + max(0.0, la - last)
-    if case.runway is None:
-        return Runway.flat(length=high - low + 2.0, start=low - 1.0)
-    runway = case.runway
-    if low < float(runway.start) or high > float(runway.end):
-        raise ParameterError(
-            "runway", f"[{float(runway.start):.2f}, {float(runway.end):.2f}] m",
-            f"a profile covering at least [{low:.2f}, {high:.2f}] m for every member (jaxtaxi never extrapolates a runway)",
-        )
-    return runway
+        spans += [change.apply(model, value).runway_span(longest) for value in vary.values]
+    return case.runway_for(spans=spans)
 
 
 def plan_sweep(
@@ -157,7 +147,7 @@ def plan_sweep(
     *,
     duration: float,
     start_distance: float = 0.0,
-    output_rate: float = 1024.0,
+    output_rate: float = DEFAULT_OUTPUT_RATE,
     channels=(),
     solver: SolverOptions = SolverOptions(),
     chunk: int = 32,
@@ -298,9 +288,6 @@ def _summary_run(plan: SweepPlan, data: ChunkData, summaries: list) -> Run:
               **({"band": tuple(third_octave_bands().nominal.tolist()), "boundary": tuple(BOUNDARIES)} if plan.comfort else {})}
     return Run(output_times(plan.duration, plan.output_rate), {}, {}, coords, {}, member_axis(data.indices), columns, variables)
 
-
-def _note(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
 
 
 @dataclasses.dataclass(frozen=True)
