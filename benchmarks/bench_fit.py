@@ -19,7 +19,6 @@ Timings on a shared 2-core machine are noisy: compare the ratios measured in one
 """
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
@@ -79,10 +78,9 @@ def gradient_costs(duration):
 
 
 def compare_methods():
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
     import tempfile
 
-    from fit_helpers import write_small_case
+    from jaxtaxi.testing.small_case import write_small_case
 
     case = write_small_case(Path(tempfile.mkdtemp()) / "small.toml", flat_spot_depth=0.012)
     model = case.model

@@ -8,7 +8,7 @@ The names below are imported on first use (PEP 562), so ``import jaxtaxi.cli`` s
 the ``jaxtaxi`` command handles Ctrl-C from its first moment (`jaxtaxi.solver.interrupts`).
 """
 
-import importlib
+from .lazy import load
 
 __version__ = "0.1.0"
 
@@ -34,10 +34,10 @@ _EXPORTS = {
     "CHANNELS": "physics.model",
     "TaxiModel": "physics.model",
     "TaxiState": "physics.model",
-    "Runway": "runway",
+    "Runway": "runway.surface",
     "Strut": "physics.strut",
-    "SweepResult": "sweep",
-    "sweep_speeds": "sweep",
+    "SweepResult": "sweep.speeds",
+    "sweep_speeds": "sweep.speeds",
     "Tire": "physics.tire",
 }
 """Public name -> the submodule that defines it."""
@@ -46,16 +46,7 @@ __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    try:  # a submodule, e.g. jaxtaxi.config
-        return importlib.import_module(f".{name}", __name__)
-    except ModuleNotFoundError as err:
-        if err.name != f"{__name__}.{name}":
-            raise
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    return load(__name__, _EXPORTS, name)
 
 
 def __dir__():

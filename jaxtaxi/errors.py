@@ -8,8 +8,8 @@ values: inside `jax.jit` / `jax.vmap` the leaves are tracers and are not inspect
 from __future__ import annotations
 
 import math
+import sys
 
-import jax
 import numpy as np
 
 
@@ -56,8 +56,15 @@ def _show(value) -> str:
     return np.array2string(arr, precision=6, threshold=8)
 
 
+def _is_tracer(value) -> bool:
+    """Whether ``value`` is a JAX tracer (never, while JAX is not imported: this module imports
+    no JAX, so that the command line starts light)."""
+    jax = sys.modules.get("jax")
+    return jax is not None and isinstance(value, jax.core.Tracer)
+
+
 def _concrete(value, field: str) -> np.ndarray | None:
-    if isinstance(value, jax.core.Tracer):
+    if _is_tracer(value):
         return None
     arr = np.asarray(value)
     if arr.dtype.kind in "USOb":  # text or booleans: refused, never coerced
@@ -67,7 +74,7 @@ def _concrete(value, field: str) -> np.ndarray | None:
 
 def is_concrete(*values) -> bool:
     """True when none of ``values`` is a JAX tracer (so cross-field checks can run)."""
-    return not any(isinstance(v, jax.core.Tracer) for v in values)
+    return not any(_is_tracer(v) for v in values)
 
 
 def check_range(

@@ -13,7 +13,6 @@
 
 # %%
 import os
-import sys
 import tempfile
 from pathlib import Path
 
@@ -30,7 +29,7 @@ from jaxtaxi.fit.synthetic import synthetic_record  # noqa: E402
 from jaxtaxi.post.plots import save_figure  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
-OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT", Path(__file__).resolve().parent / "output"))
+OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "damping_fit")
 OUT.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]
@@ -39,8 +38,7 @@ OUT.mkdir(parents=True, exist_ok=True)
 
 # %%
 if SMOKE:
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from fit_helpers import write_small_case
+    from jaxtaxi.testing.small_case import write_small_case
 
     model = write_small_case(Path(tempfile.mkdtemp()) / "small.toml", flat_spot_depth=0.012).model
     edges, duration, speeds, window, lead_in = [8.0, 12.0], 10.0, (15.0, 20.0), 4.0, 2.0

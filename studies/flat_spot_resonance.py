@@ -30,7 +30,7 @@ from jaxtaxi.solver.linear import ground_modes  # noqa: E402
 from jaxtaxi.sweep import sweep_speeds  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
-OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT", Path(__file__).resolve().parent / "output"))
+OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "flat_spot_resonance")
 DURATION = 2.0 if SMOKE else 8.0
 SETTLE = 0.5 if SMOKE else 2.0  # s of start-up transient left out of the rms
 RATE = 256.0

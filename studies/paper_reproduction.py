@@ -50,7 +50,7 @@ from jaxtaxi.solver.integrate import SolverOptions  # noqa: E402
 from jaxtaxi.solver.linear import ground_modes, stroke_rate_amplitude  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
-OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT", Path(__file__).resolve().parent / "output"))
+OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "paper_reproduction")
 START_SPEED, END_SPEED = 12.0, 24.0
 DURATION = 32.0 if SMOKE else 40.0  # >= 31.2 s: the 1 Hz band needs it
 RATE = 256.0 if SMOKE else 1024.0

@@ -49,7 +49,7 @@ from jaxtaxi.sweep.phases import phase_envelope  # noqa: E402
 from jaxtaxi.testing.variants import without_friction  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
-OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT", Path(__file__).resolve().parent / "output"))
+OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "physics_effects")
 DURATION = 4.0 if SMOKE else 32.0  # the exact check needs 31.2 s for its 1 Hz band
 DRAWS = 2 if SMOKE else 8
 RATE = 512.0

@@ -45,7 +45,7 @@ from jaxtaxi.solver.linear import ground_modes, stroke_rate_amplitude  # noqa: E
 from jaxtaxi.testing.variants import without_flat_spots, without_friction  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
-OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT", Path(__file__).resolve().parent / "output"))
+OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "runway_magnitudes")
 CASES = ("gbj18_fe.toml",) if SMOKE else ("gbj18.toml", "gbj18_fe.toml", "paper_jet.toml")
 PRESETS = ("typical",) if SMOKE else ("smooth", "typical", "rough", "unpaved")
 SPEEDS = (15.0,) if SMOKE else (10.0, 15.0, 20.0, 25.0)

@@ -11,7 +11,6 @@
 
 # %%
 import os
-import sys
 import tempfile
 from pathlib import Path
 
@@ -28,11 +27,10 @@ from jaxtaxi.fit.strut import exact_margins, tune_struts  # noqa: E402
 from jaxtaxi.post.plots import save_figure  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
-OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT", Path(__file__).resolve().parent / "output"))
+OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "strut_tuning")
 OUT.mkdir(parents=True, exist_ok=True)
 if SMOKE:
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from fit_helpers import write_small_case
+    from jaxtaxi.testing.small_case import write_small_case
 
     model = write_small_case(Path(tempfile.mkdtemp()) / "small.toml", flat_spot_depth=0.012).model
     speeds, duration, iters, check_duration = np.array([17.0, 19.0]), 1.5, 2, None

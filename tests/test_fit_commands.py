@@ -4,11 +4,11 @@ import json
 
 import numpy as np
 import pytest
-from fit_helpers import write_small_case
 
 import jaxtaxi as jt
 from jaxtaxi.cli import build_parser, main
 from jaxtaxi.fit.case_file import write_damping_case, write_strut_case
+from jaxtaxi.testing.small_case import write_small_case
 
 
 def test_fitted_damping_is_written_where_each_modes_route_takes_it(tmp_path):

@@ -1,6 +1,6 @@
 """Modal-damping identification on synthetic records from a ground truth.
 
-Fast (default): a small aircraft (single-spring tires, three modes; `fit_helpers`), a 10 s
+Fast (default): a small aircraft (single-spring tires, three modes; `jaxtaxi.testing.small_case`), a 10 s
 record on a level runway with 5 % measurement noise, truth drawn at random in [1 %, 30 %],
 fit from 1.5 %: the bands holding a mode that moves the pilot seat are identifiable (at the
 50 % tolerance such a short record supports) and within it and their 3-sigma intervals; the
@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 import pytest
-from fit_helpers import write_small_case
 
 import jaxtaxi as jt
 from jaxtaxi.fit.damping import damping_groups, fit_damping, rough_runways, set_group_damping
 from jaxtaxi.fit.synthetic import synthetic_record
+from jaxtaxi.testing.small_case import write_small_case
 
 SIGNIFICANT_SHARE = 0.05
 """A band is significant when its modes carry at least this share of the pilot a_z energy."""
@@ -213,11 +213,11 @@ def test_measured_scatter_is_the_random_signal_scatter_where_roughness_dominates
     (median ratio within a factor 2 over the bands 2-30 Hz); with 12 mm flat spots on a level
     runway every realisation is the same deterministic response, and the scatter is nil."""
     import tomli_w
-    from fit_helpers import small_case_raw
 
     from jaxtaxi.fit.damping import MeasuredRecord, realisation_variance
     from jaxtaxi.fit.runs import RunSet, simulate_runs
     from jaxtaxi.fit.spectra import effective_lines, make_features
+    from jaxtaxi.testing.small_case import small_case_raw
 
     raw = small_case_raw(flat_spot_depth=0.0)
     for gear in raw["gears"].values():

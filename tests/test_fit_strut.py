@@ -5,7 +5,6 @@ import json
 
 import numpy as np
 import pytest
-from fit_helpers import small_case_raw, write_small_case
 
 import jaxtaxi as jt
 from jaxtaxi.cli import main
@@ -20,6 +19,7 @@ from jaxtaxi.fit.strut import (
     tune_struts,
 )
 from jaxtaxi.params import put, select
+from jaxtaxi.testing.small_case import small_case_raw, write_small_case
 
 FAST = jt.SolverOptions(max_step=1 / 1024)
 

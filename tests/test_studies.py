@@ -1,6 +1,9 @@
-"""Every study script runs end to end in smoke mode and writes what it promises."""
+"""Every study runs end to end in smoke mode and writes what it promises: executed as a notebook
+(jupytext opens the percent script, nbclient runs it top to bottom in a fresh kernel, as a user
+opening it in Jupyter would), or as a script where the docs extra is not installed."""
 
 import json
+import os
 import runpy
 from pathlib import Path
 
@@ -29,7 +32,28 @@ def _check_paper_reproduction(out: Path) -> None:
     assert (out / "paper_fig7_8.png").exists()
 
 
-CHECKS = {"paper_reproduction": _check_paper_reproduction}
+def _check_sensitivity_study(out: Path) -> None:
+    """Both measures' maps and tornados, and each reverse-mode sensitivity within 2 % of its
+    central finite difference."""
+    report = json.loads((out / "sensitivity_study.json").read_text())
+    assert set(report["measures"]) == {"comfort cost", "6.3 Hz band rms"}
+    for name, check in report["finite_difference_checks"].items():
+        assert check["relative_difference"] < 0.02, (name, check)
+        assert abs(check["reverse_mode"]) > 1e-3, (name, check)  # a variable that matters, not a zero against a zero
+    assert (out / "sensitivity_map.png").exists() and (out / "sensitivity_tornado.png").exists()
+
+
+CHECKS = {"paper_reproduction": _check_paper_reproduction, "sensitivity_study": _check_sensitivity_study}
+
+
+def _run_as_notebook(path: Path, folder: Path) -> None:
+    """Execute the study ``path`` as a notebook in a kernel started in ``folder`` (not the
+    studies' folder: a notebook must not depend on where it lies)."""
+    import jupytext
+    from nbclient import NotebookClient
+
+    notebook = jupytext.read(path)
+    NotebookClient(notebook, timeout=1200, kernel_name="python3", resources={"metadata": {"path": str(folder)}}).execute()
 
 
 @pytest.mark.slow
@@ -37,7 +61,15 @@ CHECKS = {"paper_reproduction": _check_paper_reproduction}
 def test_study_runs_in_smoke_mode(path, tmp_path, monkeypatch):
     monkeypatch.setenv("JAXTAXI_SMOKE", "1")
     monkeypatch.setenv("JAXTAXI_STUDY_OUT", str(tmp_path))
-    runpy.run_path(str(path), run_name="__main__")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(path.parents[1]), os.environ.get("PYTHONPATH")])))
+    try:
+        import jupytext  # noqa: F401
+        import nbclient  # noqa: F401
+    except ImportError:
+        runpy.run_path(str(path), run_name="__main__")  # without the docs extra: as a script
+    else:
+        _run_as_notebook(path, tmp_path)
     assert any(tmp_path.glob("*.png"))
     if path.stem in CHECKS:
         CHECKS[path.stem](tmp_path)

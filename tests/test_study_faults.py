@@ -4,10 +4,10 @@ naming the field, the value and what is valid."""
 import json
 
 import numpy as np
-from fit_helpers import write_small_case
 
 import jaxtaxi as jt
 from jaxtaxi.cli import main
+from jaxtaxi.testing.small_case import write_small_case
 
 
 def _error(capsys, args) -> str:

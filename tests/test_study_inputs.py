@@ -6,10 +6,10 @@ import json
 
 import numpy as np
 import pytest
-from fit_helpers import write_small_case
 
 import jaxtaxi as jt
 from jaxtaxi.cli import main
+from jaxtaxi.testing.small_case import write_small_case
 
 CASE = str(jt.config.example_case_path())
 SWEEP = ["sweep", CASE, "--duration", "1", "--output-rate", "256", "--no-plots"]

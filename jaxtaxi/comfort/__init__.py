@@ -6,42 +6,44 @@ differentiable JAX surrogate.
   is chosen.
 - `make_surrogate`, `band_rms`, `comfort_cost` (JAX): smooth band rms and cost.
 """
+from ..lazy import load
 
-from .ansi import BOUNDARIES, DISCOMFORT_BOUNDARY, level_margin, limit_level, load_az_table
-from .bands import FilterBank, design_filter_bank, third_octave_bands
-from .check import GATE_DB, check_comfort, check_record, cycle_durations
-from .errors import ComfortError
-from .iso2631 import Iso2631Metrics, iso2631_metrics, wk_response
-from .rainflow_count import Cycles, count_cycles
-from .record import Record, make_record
-from .report import BandResult, ComfortReport
-from .surrogate import SurrogateBank, band_rms, comfort_cost, make_surrogate
+_EXPORTS = {
+    "BOUNDARIES": "ansi",
+    "DISCOMFORT_BOUNDARY": "ansi",
+    "level_margin": "ansi",
+    "limit_level": "ansi",
+    "load_az_table": "ansi",
+    "FilterBank": "bands",
+    "design_filter_bank": "bands",
+    "third_octave_bands": "bands",
+    "GATE_DB": "check",
+    "check_comfort": "check",
+    "check_record": "check",
+    "cycle_durations": "check",
+    "ComfortError": "errors",
+    "Iso2631Metrics": "iso2631",
+    "iso2631_metrics": "iso2631",
+    "wk_response": "iso2631",
+    "Cycles": "rainflow_count",
+    "count_cycles": "rainflow_count",
+    "Record": "record",
+    "make_record": "record",
+    "BandResult": "report",
+    "ComfortReport": "report",
+    "SurrogateBank": "surrogate",
+    "band_rms": "surrogate",
+    "comfort_cost": "surrogate",
+    "make_surrogate": "surrogate",
+}
+"""Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = [
-    "BOUNDARIES",
-    "BandResult",
-    "DISCOMFORT_BOUNDARY",
-    "GATE_DB",
-    "ComfortError",
-    "ComfortReport",
-    "Cycles",
-    "FilterBank",
-    "Iso2631Metrics",
-    "Record",
-    "SurrogateBank",
-    "band_rms",
-    "check_comfort",
-    "check_record",
-    "comfort_cost",
-    "count_cycles",
-    "cycle_durations",
-    "design_filter_bank",
-    "iso2631_metrics",
-    "level_margin",
-    "limit_level",
-    "load_az_table",
-    "make_record",
-    "make_surrogate",
-    "third_octave_bands",
-    "wk_response",
-]
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    return load(__name__, _EXPORTS, name)
+
+
+def __dir__():
+    return __all__

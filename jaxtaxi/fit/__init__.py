@@ -8,4 +8,44 @@ identification from a record, strut tuning for comfort and sensitivities.
 - `identify`: Gauss-Newton covariance, uncertainties, identifiability verdicts.
 - `damping`: `fit_damping` and the fitted case file.
 - `synthetic`: ground-truth records for checks.
+- `strut`: `tune_struts` and the exact check; `sensitivity`: normalised sensitivities.
 """
+
+from ..lazy import load
+
+_EXPORTS = {
+    "DampingFit": "damping",
+    "MeasuredRecord": "damping",
+    "damping_groups": "damping",
+    "fit_damping": "damping",
+    "measured_record": "damping",
+    "rough_runways": "damping",
+    "set_group_damping": "damping",
+    "Identifiability": "identify",
+    "identifiability": "identify",
+    "History": "optimize",
+    "OptimizeResult": "optimize",
+    "least_squares": "optimize",
+    "minimize": "optimize",
+    "RunSet": "runs",
+    "simulate_runs": "runs",
+    "Sensitivities": "sensitivity",
+    "design_paths": "sensitivity",
+    "sensitivities": "sensitivity",
+    "StrutConstraints": "strut",
+    "StrutTuning": "strut",
+    "exact_margins": "strut",
+    "tune_struts": "strut",
+    "synthetic_record": "synthetic",
+}
+"""Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    return load(__name__, _EXPORTS, name)
+
+
+def __dir__():
+    return __all__

@@ -10,17 +10,34 @@ Typical use::
     run = read_sol103("run.op2", "run.f06", "run.bdf")   # any model's own SOL 103 results
     airframe = jaxtaxi.nastran.airframe.airframe_from_sol103(run, 0.02, stations={"pilot": 1234}, units="mm-t-s")
 """
+from ..lazy import load
 
-from .bdf import FEModel, read_fe_model
-from .errors import NastranInputError
-from .f06 import EigenvalueTable, read_f06_eigenvalues
-from .methods import EigenRequest
-from .modes import ModalModel, craig_bampton, fe_shapes, normal_modes, static_solution
-from .results import Op2Results, read_op2
-from .sol103 import Sol103Results, modal_model, read_sol103
+_EXPORTS = {
+    "FEModel": "bdf",
+    "read_fe_model": "bdf",
+    "NastranInputError": "errors",
+    "EigenvalueTable": "f06",
+    "read_f06_eigenvalues": "f06",
+    "EigenRequest": "methods",
+    "ModalModel": "modes",
+    "craig_bampton": "modes",
+    "fe_shapes": "modes",
+    "normal_modes": "modes",
+    "static_solution": "modes",
+    "Op2Results": "results",
+    "read_op2": "results",
+    "Sol103Results": "sol103",
+    "modal_model": "sol103",
+    "read_sol103": "sol103",
+}
+"""Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = [
-    "EigenRequest", "EigenvalueTable", "FEModel", "ModalModel", "NastranInputError", "Op2Results", "Sol103Results",
-    "craig_bampton", "fe_shapes", "modal_model", "normal_modes", "read_f06_eigenvalues", "read_fe_model", "read_op2",
-    "read_sol103", "static_solution",
-]
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    return load(__name__, _EXPORTS, name)
+
+
+def __dir__():
+    return __all__

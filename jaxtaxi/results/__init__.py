@@ -3,14 +3,28 @@
 `Run` is the layout every format shares (`jaxtaxi.results.run`); `write_run` / `read_run`
 pick the format by extension; `to_dataset` gives the xarray form a sweep store extends.
 """
+from ..lazy import load
 
-from .errors import ResultsFileError as ResultsFileError
-from .formats import FORMATS as FORMATS
-from .formats import format_of as format_of
-from .formats import read_run as read_run
-from .formats import read_store as read_store
-from .formats import write_run as write_run
-from .netcdf import to_dataset as to_dataset
-from .run import MemberAxis as MemberAxis
-from .run import Run as Run
-from .run import simulated_run as simulated_run
+_EXPORTS = {
+    "ResultsFileError": "errors",
+    "FORMATS": "formats",
+    "format_of": "formats",
+    "read_run": "formats",
+    "read_store": "formats",
+    "write_run": "formats",
+    "to_dataset": "netcdf",
+    "MemberAxis": "run",
+    "Run": "run",
+    "simulated_run": "run",
+}
+"""Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    return load(__name__, _EXPORTS, name)
+
+
+def __dir__():
+    return __all__

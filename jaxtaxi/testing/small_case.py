@@ -1,7 +1,7 @@
-"""A small, cheap aircraft for the fit tests: the example's airframe mass and gears with
-single-spring tires (rounded flat spots: sharp edges under one spring make the response depend
-on the solver step), struts without friction, three elastic modes given inline, written as a
-case TOML."""
+"""A small, cheap aircraft for the fit tests, studies and benchmarks: the example's airframe mass
+and gears with single-spring tires (rounded flat spots: sharp edges under one spring make the
+response depend on the solver step), struts without friction, three elastic modes given inline,
+written as a case TOML (`write_small_case`)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,8 @@ MODES = [
 ]
 
 
-def small_case_raw(flat_spot_depth=0.010):
+def small_case_raw(flat_spot_depth=0.010) -> dict:
+    """The small aircraft's case as a TOML table (flat spots ``flat_spot_depth`` [m] deep)."""
     with open(jt.config.example_case_path(), "rb") as fh:
         raw = tomllib.load(fh)
     raw = copy.deepcopy(raw)
@@ -43,5 +44,6 @@ def small_case_raw(flat_spot_depth=0.010):
 
 
 def write_small_case(path, **kw):
+    """Write the small aircraft's case (`small_case_raw` with ``kw``) to ``path``; return it loaded."""
     path.write_text(tomli_w.dumps(small_case_raw(**kw)))
     return jt.load_case(path)
