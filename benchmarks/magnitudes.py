@@ -8,7 +8,7 @@ out), the fraction of the time any wheel is off the ground, and whether any stru
 stop (`jaxtaxi.post.summary.magnitude_summary`), against the published anchor: cockpit vertical
 acceleration within +-0.4 g (Morris & Hall, "Recent studies of runway roughness", NASA SP 1965:
 the limit on rough runway sections). `studies/runway_magnitudes.py` is the study behind the
-README's table.
+table in docs/model.md ("Response magnitudes against published anchors").
 
     python benchmarks/magnitudes.py [--speeds 10,15,20,25] [--duration 15] [--presets typical,rough]
         [--cases gbj18.toml,...] [--json out.json]

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure  # noqa: E402
 import jaxtaxi as jt  # noqa: E402
 from jaxtaxi.fit.damping import damping_groups, fit_damping, rough_runways, set_group_damping  # noqa: E402
 from jaxtaxi.fit.synthetic import synthetic_record  # noqa: E402
-from jaxtaxi.post.plots import save_figure  # noqa: E402
+from jaxtaxi.post.plots import save_figure, show_figure  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
 OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "damping_fit")
@@ -76,6 +76,7 @@ for g, z, true, rep in zip(fit.groups, fit.damping, truth, fit.reports):
 
 # %%
 save_figure(fit.result.history.plot("damping fit"), OUT / "damping_fit_convergence.png")
+show_figure(OUT / "damping_fit_convergence.png")
 fig = Figure(figsize=(7, 4), layout="constrained")
 ax = fig.add_subplot()
 k = [i for i, r in enumerate(fit.reports) if r is not None]
@@ -92,3 +93,4 @@ ax.set_yscale("log")
 ax.set_ylabel("damping ratio")
 ax.legend()
 save_figure(fig, OUT / "damping_fit_bands.png")
+show_figure(OUT / "damping_fit_bands.png")

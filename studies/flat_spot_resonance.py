@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 import jaxtaxi as jt  # noqa: E402
-from jaxtaxi.post.plots import save_figure  # noqa: E402
+from jaxtaxi.post.plots import save_figure, show_figure  # noqa: E402
 from jaxtaxi.solver.integrate import solve  # noqa: E402
 from jaxtaxi.solver.linear import ground_modes  # noqa: E402
 from jaxtaxi.sweep import sweep_speeds  # noqa: E402
@@ -77,6 +77,7 @@ ax.set_ylabel("rms pilot $a_z$ [g]")
 ax.legend()
 OUT.mkdir(parents=True, exist_ok=True)
 save_figure(fig, OUT / "flat_spot_resonance_sweep.png")
+show_figure(OUT / "flat_spot_resonance_sweep.png")
 
 # %% [markdown]
 # ## Sensitivities at the worst speed (reverse mode through the whole run)

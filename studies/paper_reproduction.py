@@ -42,7 +42,7 @@ from jaxtaxi.comfort.plots import plot_ansi_chart  # noqa: E402
 from jaxtaxi.config import example_case_path  # noqa: E402
 from jaxtaxi.constants import STANDARD_GRAVITY as G  # noqa: E402
 from jaxtaxi.physics.statics import static_wheel_loads  # noqa: E402
-from jaxtaxi.post.plots import save_figure  # noqa: E402
+from jaxtaxi.post.plots import save_figure, show_figure  # noqa: E402
 from jaxtaxi.post.summary import signal_summary  # noqa: E402
 from jaxtaxi.results import simulated_run, write_run  # noqa: E402
 from jaxtaxi.runway import runway_preset  # noqa: E402
@@ -305,9 +305,12 @@ def _spectrogram(signal, nper):
 
 save_figure(figure_pair(["sim1", "sim2"], "Paper-like jet on the rough runway preset: Sim 1 (left), Sim 2 (right)"),
             OUT / "paper_fig7_8.png")
+show_figure(OUT / "paper_fig7_8.png")
 if not SMOKE:
     save_figure(figure_pair(["sim1_level", "sim2_level"], "The same on a level runway (flat spots only)"),
                 OUT / "paper_fig7_8_level.png")
+    show_figure(OUT / "paper_fig7_8_level.png")
 for tag in ("sim1", "sim2"):
     save_figure(plot_ansi_chart(reports[tag]), OUT / f"paper_{tag}_ansi.png", dpi=90)
+    show_figure(OUT / f"paper_{tag}_ansi.png")
 print(f"wrote {OUT}")

@@ -43,7 +43,7 @@ from jaxtaxi.comfort import check_comfort  # noqa: E402
 from jaxtaxi.constants import STANDARD_GRAVITY  # noqa: E402
 from jaxtaxi.physics.gear import stack  # noqa: E402
 from jaxtaxi.physics.statics import resolve_rolling_radius  # noqa: E402
-from jaxtaxi.post.plots import save_figure  # noqa: E402
+from jaxtaxi.post.plots import save_figure, show_figure  # noqa: E402
 from jaxtaxi.solver.linear import ground_modes, stroke_rate_amplitude  # noqa: E402
 from jaxtaxi.sweep.phases import phase_envelope  # noqa: E402
 from jaxtaxi.testing.variants import without_friction  # noqa: E402
@@ -148,6 +148,7 @@ ax.set_xlabel("rms pilot a_z [g]")
 ax.invert_yaxis()
 ax.set_title(f"example aircraft at its critical speed {critical:.1f} m/s ({DURATION:g} s)")
 save_figure(fig, OUT / "physics_effects.png")
+show_figure(OUT / "physics_effects.png")
 print("| variant | peak [g] | rms [g] | worst RC margin [dB] |\n|---|---|---|---|")
 for name, r in results.items():
     print(f"| {name} | {r['peak_g']:.2f} | {r['rms_g']:.3f} | {r.get('worst_margin_dB', float('nan')):+.1f} |")

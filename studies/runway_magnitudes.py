@@ -38,7 +38,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 import jaxtaxi as jt  # noqa: E402
 from jaxtaxi.atomic import atomic_write_bytes  # noqa: E402
-from jaxtaxi.post.plots import save_figure  # noqa: E402
+from jaxtaxi.post.plots import save_figure, show_figure  # noqa: E402
 from jaxtaxi.post.summary import COCKPIT_CRITERION_G, magnitude_summary  # noqa: E402
 from jaxtaxi.runway import runway_preset  # noqa: E402
 from jaxtaxi.solver.linear import ground_modes, stroke_rate_amplitude  # noqa: E402
@@ -132,6 +132,7 @@ for ax, case in zip(axes, CASES):
 axes[0].legend(fontsize=7)
 OUT.mkdir(parents=True, exist_ok=True)
 save_figure(fig, OUT / "runway_magnitudes.png")
+show_figure(OUT / "runway_magnitudes.png")
 typical = [r for r in rows if r["runway"] == "typical" and r["gears"] == "as shipped"]
 result = {
     "anchor": {"criterion_g": COCKPIT_CRITERION_G, "source": "Morris & Hall, Recent Studies of Runway Roughness, NASA SP 1965"},

@@ -35,7 +35,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 import jaxtaxi as jt  # noqa: E402
 from jaxtaxi.fit.sensitivity import measures_at, sensitivities  # noqa: E402
-from jaxtaxi.post.plots import save_figure  # noqa: E402
+from jaxtaxi.post.plots import save_figure, show_figure  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
 OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "sensitivity_study")
@@ -95,6 +95,7 @@ for ax, (name, sens) in zip(axes, results.items()):
     ax.set_title(f"d ln J / d ln p, J = {name}", fontsize=9)
     fig.colorbar(image, ax=ax, label="d ln J / d ln p [-]")
 save_figure(fig, OUT / "sensitivity_map.png")
+show_figure(OUT / "sensitivity_map.png")
 
 # %% [markdown]
 # ## Tornado at the critical speed
@@ -117,6 +118,7 @@ for ax, (name, sens) in zip(axes, results.items()):
     ax.set_xlabel("d ln J / d ln p [-]")
     ax.set_title(f"J = {name} at the critical speed {speeds[c]:g} m/s", fontsize=9)
 save_figure(fig, OUT / "sensitivity_tornado.png")
+show_figure(OUT / "sensitivity_tornado.png")
 
 # %% [markdown]
 # ## Check against finite differences at one point

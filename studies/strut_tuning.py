@@ -24,7 +24,7 @@ from matplotlib.figure import Figure  # noqa: E402
 import jaxtaxi as jt  # noqa: E402
 from jaxtaxi.fit.sensitivity import sensitivities  # noqa: E402
 from jaxtaxi.fit.strut import exact_margins, tune_struts  # noqa: E402
-from jaxtaxi.post.plots import save_figure  # noqa: E402
+from jaxtaxi.post.plots import save_figure, show_figure  # noqa: E402
 
 SMOKE = os.environ.get("JAXTAXI_SMOKE") == "1"
 OUT = Path(os.environ.get("JAXTAXI_STUDY_OUT") or Path.home() / "jaxtaxi-studies" / "strut_tuning")
@@ -51,6 +51,7 @@ paths = [f"gears.strut.{f}[{g}]" for f in fields for g in ("nose", "main_left")]
 sens = sensitivities(model, runway, speeds, paths=paths, duration=duration, lead_in=1.0 if SMOKE else 2.0, **kw)
 print(sens.format_table())
 save_figure(sens.tornado(), OUT / "strut_tuning_tornado.png")
+show_figure(OUT / "strut_tuning_tornado.png")
 
 # %% [markdown]
 # ## Tuning and the exact check
@@ -76,3 +77,4 @@ ax.set_xlabel("speed [m/s]")
 ax.set_ylabel("worst FDP margin [dB] (exact check)" if check_duration else "surrogate comfort cost")
 ax.legend()
 save_figure(fig, OUT / "strut_tuning_margins.png")
+show_figure(OUT / "strut_tuning_margins.png")

@@ -1,10 +1,12 @@
 """The jaxtaxi command: simulate and demo write what they say, --json prints one object."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+import jaxtaxi as jt
 from jaxtaxi.cli import main
 from jaxtaxi.config import example_case_path
 from jaxtaxi.results import read_run
@@ -89,3 +91,17 @@ def test_version_prints_the_installed_version(capsys):
         main(["--version"])
     assert stop.value.code == 0
     assert capsys.readouterr().out.strip() == f"jaxtaxi {version('jaxtaxi')}"
+
+
+def test_examples_lists_the_shipped_cases_and_copies_them_to_run_anywhere(tmp_path, capsys):
+    assert main(["examples", "--json"]) == 0
+    listed = json.loads(capsys.readouterr().out)["cases"]
+    assert [c["case"] for c in listed] == ["gbj18.toml", "gbj18_fe.toml", "paper_jet.toml", "paper_jet_sim1.toml"]
+    assert all(Path(c["path"]).is_file() for c in listed) and listed[0]["name"].startswith("GBJ-18")
+    assert main(["examples", "--copy", str(tmp_path / "cases")]) == 0
+    capsys.readouterr()
+    for name in ("gbj18.toml", "gbj18_fe.toml", "paper_jet.toml", "paper_jet_sim1.toml"):
+        jt.load_case(tmp_path / "cases" / name)  # the copies load from there: their modes files and decks came along
+    assert main(["examples", "--copy", str(tmp_path / "cases"), "--json"]) == 2
+    assert "--force replaces them" in json.loads(capsys.readouterr().out)["error"]["message"]
+    assert main(["examples", "--copy", str(tmp_path / "cases"), "--force"]) == 0

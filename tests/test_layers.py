@@ -1,6 +1,6 @@
 """The package's house rules, read from its import graph (`ast`, no imports of jaxtaxi here).
 
-The folders are the architecture (README "Architecture"); each module sits in one layer of
+The folders are the architecture (docs/architecture.md); each module sits in one layer of
 `LAYERS` and may import modules of its own layer and of the layers below it, never above:
 
     base     the lazy namespace and what everything uses: errors, leaves, constants, atomic and output_paths

@@ -192,7 +192,7 @@ def test_bdf_quasi_static_gear_loads_are_closer_than_truncation(bdf_models):
     psd = profiles.table_psd(omega, density, frequency_unit="rad/m", sides=1)
     runway = profiles.sinusoid_profile(psd, 90.0, 0.125, wavelengths=(0.5, 90.0), seed=3, start=-30.0)
     # struts free: with the seals' stick state the quasi-static model runs away at 2.1 s at the
-    # default step (not at 1/8192 s), which the pre-run check does not foresee (README, "Residual flexibility")
+    # default step (not at 1/8192 s), which the pre-run check does not foresee (docs/model.md, "Quasi-static modes")
     models = [without_friction(m) for m in bdf_models]
     force = [np.asarray(jt.simulate(m, runway, man, channels=("strut_force",)).channels["strut_force"]) for m in models]
 

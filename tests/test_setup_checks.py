@@ -65,7 +65,7 @@ def test_static_loads_balance_the_weight_and_warn_about_the_papers_flat_spots():
     assert len(record) == 3
     assert loads.sum() == pytest.approx(float(model.airframe.mass) * G, rel=1e-12)
     deflection = np.asarray(jax.vmap(jax.vmap(static_tire_deflection))(model.gears.tires, static_wheel_loads(model)))
-    np.testing.assert_allclose(deflection[:, 0], [9.57e-3, 32.3e-3, 32.3e-3], rtol=2e-3)  # the README's 9.5 / 32 mm
+    np.testing.assert_allclose(deflection[:, 0], [9.57e-3, 32.3e-3, 32.3e-3], rtol=2e-3)  # docs/cases.md's 9.5 / 32 mm
 
 
 def test_a_strut_preloaded_above_its_load_is_warned_and_one_too_weak_refused():

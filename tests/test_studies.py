@@ -48,12 +48,19 @@ CHECKS = {"paper_reproduction": _check_paper_reproduction, "sensitivity_study": 
 
 def _run_as_notebook(path: Path, folder: Path) -> None:
     """Execute the study ``path`` as a notebook in a kernel started in ``folder`` (not the
-    studies' folder: a notebook must not depend on where it lies)."""
+    studies' folder: a notebook must not depend on where it lies); the executed notebook is
+    kept in ``$JAXTAXI_EXECUTED_NOTEBOOKS`` where set, for the documentation site
+    (docs/hooks/studies.py)."""
     import jupytext
+    import nbformat
     from nbclient import NotebookClient
 
     notebook = jupytext.read(path)
     NotebookClient(notebook, timeout=1200, kernel_name="python3", resources={"metadata": {"path": str(folder)}}).execute()
+    keep = os.environ.get("JAXTAXI_EXECUTED_NOTEBOOKS")
+    if keep:
+        Path(keep).mkdir(parents=True, exist_ok=True)
+        nbformat.write(notebook, Path(keep) / f"{path.stem}.ipynb")
 
 
 @pytest.mark.slow

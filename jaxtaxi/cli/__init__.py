@@ -7,7 +7,7 @@ contract (`jaxtaxi.cli.errors`): exit 2 with a one-line message for bad input, 1
 
 This file is the entry point (`main`, the console script ``jaxtaxi``; `build_parser`: the global
 options, then each command's ``register``). The commands: `jaxtaxi.cli.simulate` (``simulate``,
-``demo``, ``envelope``); the others live beside what they run, each in a ``command`` module:
+``demo``, ``envelope``), `jaxtaxi.cli.examples` (``examples``); the others live beside what they run, each in a ``command`` module:
 ``comfort`` (`jaxtaxi.comfort.command`), ``convert`` (`jaxtaxi.results.command`), ``fit-*``
 (`jaxtaxi.fit.command`), ``modes`` (`jaxtaxi.nastran.command`), ``runway``
 (`jaxtaxi.runway.command`), ``sweep`` (`jaxtaxi.sweep.command`). What they share: `args`
@@ -52,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     from ..results.command import register as register_convert
     from ..runway.command import register as register_runway
     from ..sweep.command import register as register_sweep
+    from .examples import register as register_examples
     from .simulate import register as register_simulate
 
     register_simulate(sub)
@@ -61,6 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     register_modes(sub)
     register_runway(sub)
     register_sweep(sub)
+    register_examples(sub)
     return parser
 
 

@@ -64,3 +64,16 @@ def save_figure(fig, path, dpi: int = 120) -> None:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi)
     atomic_write_bytes(path, buffer.getvalue())
+
+
+def show_figure(path) -> None:
+    """Show the saved figure ``path`` inline when running in a Jupyter kernel (a study opened as
+    a notebook); nothing otherwise (a study run as a script)."""
+    import sys
+
+    shell = sys.modules.get("IPython")
+    if shell is None or shell.get_ipython() is None or "IPKernelApp" not in shell.get_ipython().config:
+        return
+    from IPython.display import Image, display
+
+    display(Image(filename=str(path)))

@@ -10,7 +10,7 @@ structure, integrates in segments with a progress bar for long runs, and raises
 `SimulationError` naming the time and the state components when a solve fails instead of
 returning NaN.
 
-Default solver: Tsit5 at fixed steps of 1/2048 s, comfort grade (README "Solver choice");
+Default solver: Tsit5 at fixed steps of 1/2048 s, comfort grade (docs/solver.md);
 `SolverOptions.adaptive` is about twice as fast for a single run, `SolverOptions.accurate`
 (1/4096 s) is for verification.
 """
@@ -45,7 +45,7 @@ from .stiffness import check_stiffness, stiffness_report
 
 class SolverOptions(eqx.Module):
     """How to integrate (Tsit5 in every case: diffrax's `diffeqsolve` when adaptive, its tableau
-    in `jaxtaxi.solver.fixed_step` at fixed steps; see README "Solver choice").
+    in `jaxtaxi.solver.fixed_step` at fixed steps; see docs/solver.md).
 
     - ``method``: ``"fixed"`` (default: constant steps) or ``"adaptive"`` (error-controlled
       steps, PID controller).
