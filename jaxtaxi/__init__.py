@@ -8,7 +8,7 @@ The names below are imported on first use (PEP 562), so ``import jaxtaxi.cli`` s
 the ``jaxtaxi`` command handles Ctrl-C from its first moment (`jaxtaxi.solver.interrupts`).
 """
 
-from .lazy import load
+from .lazy import exports
 
 __version__ = "0.1.0"
 
@@ -42,12 +42,4 @@ _EXPORTS = {
 }
 """Public name -> the submodule that defines it."""
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    return load(__name__, _EXPORTS, name)
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)

@@ -2,18 +2,18 @@
 this way, so importing a package (and the command line, which imports every command's module to
 build its parser) loads none of its modules until a name is used.
 
-A package's ``__init__`` holds its table of public names and::
+A package's ``__init__`` holds its table of public names (name -> the submodule that defines
+it) and one line::
 
-    __all__ = sorted(_EXPORTS)
-
-    def __getattr__(name):
-        return load(__name__, _EXPORTS, name)
+    __getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)
 """
 
 from __future__ import annotations
 
 import importlib
 import sys
+from collections.abc import Callable
+from typing import Any
 
 
 def load(package: str, exports: dict[str, str], name: str):
@@ -30,3 +30,10 @@ def load(package: str, exports: dict[str, str], name: str):
         if err.name != f"{package}.{name}":
             raise
         raise AttributeError(f"module {package!r} has no attribute {name!r}") from None
+
+
+def exports(package: str, table: dict[str, str]) -> tuple[Callable[[str], Any], Callable[[], list[str]], list[str]]:
+    """The module-level ``__getattr__`` (PEP 562, `load`), ``__dir__`` and ``__all__`` of
+    ``package`` with the public names ``table``."""
+    names = sorted(table)
+    return (lambda name: load(package, table, name)), (lambda: list(names)), names

@@ -99,3 +99,17 @@ def replace_runway(case_text: str, body: str) -> str:
     new, n = re.subn(r"(?ms)^\[runway\][^\n]*\n.*?(?=^\[|\Z)", lambda _: "[runway]\n" + body.rstrip("\n") + "\n\n", case_text)
     assert n == 1, "no [runway] table"
     return new
+
+
+def cli_error(capsys, args) -> str:
+    """The error message of ``jaxtaxi ARGS --json``, which must be a clear error: exit 2, one
+    JSON error object, no traceback and no internal error."""
+    import json
+
+    from jaxtaxi.cli import main
+
+    code = main([*args, "--json"])
+    captured = capsys.readouterr()
+    assert code == 2, captured.err + captured.out
+    assert "Traceback" not in captured.err and "internal error" not in captured.err
+    return json.loads(captured.out)["error"]["message"]

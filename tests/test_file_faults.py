@@ -12,6 +12,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from helpers import cli_error
 
 from jaxtaxi import atomic
 from jaxtaxi.cli import main
@@ -26,13 +27,6 @@ def _record(path, seconds: float = 2.0):
     path.write_text("time [s],pilot_az [m/s^2]\n" + "\n".join(f"{x!r},{float(np.sin(20 * x))!r}" for x in t.tolist()) + "\n")
     return path
 
-
-def _error(capsys, args) -> str:
-    code = main([*args, "--json"])
-    captured = capsys.readouterr()
-    assert code == 2, captured.err + captured.out
-    assert "Traceback" not in captured.err and "internal error" not in captured.err
-    return json.loads(captured.out)["error"]["message"]
 
 
 def _ok(capsys, args) -> dict:
@@ -49,7 +43,7 @@ def test_convert_refuses_a_read_only_target_of_another_user_and_leaves_it(capsys
     os.chmod(target, 0o444)
     if os.geteuid() == 0:
         os.chown(target, 12345, 12345)
-    message = _error(capsys, ["convert", str(source), str(target)])
+    message = cli_error(capsys, ["convert", str(source), str(target)])
     assert f"OUTPUT = '{target}'" in message and "read-only (-r--r--r--)" in message and ".tmp" not in message
     assert target.read_text() == "someone else's data\n" and stat.S_IMODE(target.stat().st_mode) == 0o444
     assert not list(tmp_path.glob(".target.csv.*"))
@@ -60,7 +54,7 @@ def test_convert_refuses_a_read_only_target_of_ones_own(capsys, tmp_path):
     target = tmp_path / "mine.npz"
     target.write_bytes(b"keep")
     os.chmod(target, 0o400)
-    message = _error(capsys, ["convert", str(source), str(target)])
+    message = cli_error(capsys, ["convert", str(source), str(target)])
     assert "read-only (-r--------)" in message and target.read_bytes() == b"keep"
 
 
@@ -102,7 +96,7 @@ def test_an_immutable_target_is_refused_naming_the_target(capsys, tmp_path):
     if not _chattr("+i", target):
         pytest.skip("chattr +i needs a file system with attributes and CAP_LINUX_IMMUTABLE")
     try:
-        message = _error(capsys, ["convert", str(source), str(target)])
+        message = cli_error(capsys, ["convert", str(source), str(target)])
         assert f"OUTPUT = '{target}'" in message and "immutable" in message and ".tmp" not in message
         assert target.read_text() == "frozen\n"
     finally:
@@ -129,7 +123,7 @@ def test_a_target_that_is_not_a_regular_file_is_refused(capsys, tmp_path):
     source = _record(tmp_path / "good.csv")
     fifo = tmp_path / "pipe.csv"
     os.mkfifo(fifo)
-    message = _error(capsys, ["convert", str(source), str(fifo)])
+    message = cli_error(capsys, ["convert", str(source), str(fifo)])
     assert "not a regular file" in message and stat.S_ISFIFO(fifo.stat().st_mode)
 
 
@@ -169,7 +163,7 @@ def test_simulate_refuses_a_read_only_out_before_the_run(capsys, tmp_path, monke
     out = tmp_path / "run.npz"
     out.write_bytes(b"complete")
     os.chmod(out, 0o444)
-    message = _error(capsys, ["simulate", str(example_case_path()), "--speed", "15", "--duration", "1", "--out", str(out)])
+    message = cli_error(capsys, ["simulate", str(example_case_path()), "--speed", "15", "--duration", "1", "--out", str(out)])
     assert f"--out = '{out}'" in message and "read-only" in message and out.read_bytes() == b"complete"
 
 
@@ -177,7 +171,7 @@ def test_runway_out_refuses_a_read_only_file(capsys, tmp_path):
     out = tmp_path / "profile.csv"
     out.write_text("x\n")
     os.chmod(out, 0o444)
-    message = _error(capsys, ["runway", "--preset", "typical", "--length", "200", "--out", str(out)])
+    message = cli_error(capsys, ["runway", "--preset", "typical", "--length", "200", "--out", str(out)])
     assert "--out" in message and "read-only" in message and out.read_text() == "x\n"
 
 
@@ -188,7 +182,7 @@ def test_comfort_figures_refuse_a_read_only_figure_in_the_output_folder(capsys, 
     locked = out / "rec_comfort_ansi.png"
     locked.write_bytes(b"an earlier figure")
     os.chmod(locked, 0o444)
-    message = _error(capsys, ["comfort", str(record), "--out", str(out)])
+    message = cli_error(capsys, ["comfort", str(record), "--out", str(out)])
     assert str(locked) in message and "read-only" in message and locked.read_bytes() == b"an earlier figure"
 
 
@@ -206,7 +200,7 @@ def _nc_record(path, time_units: str | None, seconds: float = 33.0):
 
 def test_a_netcdf_record_with_its_time_in_ms_is_refused_naming_the_units(capsys, tmp_path):
     path = _nc_record(tmp_path / "rec_ms.nc", "ms")
-    message = _error(capsys, ["comfort", str(path)])
+    message = cli_error(capsys, ["comfort", str(path)])
     assert "units of 'time' = 'ms'" in message and "seconds" in message and "convert the time axis" in message
 
 
@@ -219,7 +213,7 @@ def test_a_netcdf_record_in_seconds_or_without_time_units_is_read(tmp_path, unit
 def test_a_csv_record_with_its_time_in_ms_is_refused(capsys, tmp_path):
     path = tmp_path / "rec.csv"
     path.write_text("time [ms],pilot_az [m/s^2]\n0,0\n4,1\n8,0\n")
-    message = _error(capsys, ["comfort", str(path)])
+    message = cli_error(capsys, ["comfort", str(path)])
     assert "units of 'time' = 'ms'" in message and "seconds" in message
 
 
@@ -241,9 +235,9 @@ def test_a_damaged_results_file_is_refused_naming_the_variable(capsys, tmp_path)
     _ok(capsys, ["convert", str(source), str(target)])
     assert read_run(target).channels["pilot_az"].size == 40 * int(RATE)
     _damage(target, "pilot_az")
-    message = _error(capsys, ["comfort", str(target)])
+    message = cli_error(capsys, ["comfort", str(target)])
     assert f"{target}: variable pilot_az" in message and "the file is damaged" in message
-    message = _error(capsys, ["convert", str(target), str(tmp_path / "copy.npz")])
+    message = cli_error(capsys, ["convert", str(target), str(tmp_path / "copy.npz")])
     assert "variable pilot_az" in message and not (tmp_path / "copy.npz").exists()
 
 
@@ -253,5 +247,5 @@ def test_a_truncated_results_file_is_refused_naming_the_file(capsys, tmp_path):
     _ok(capsys, ["convert", str(source), str(target)])
     data = target.read_bytes()
     target.write_bytes(data[: len(data) // 2])
-    message = _error(capsys, ["comfort", str(target)])
+    message = cli_error(capsys, ["comfort", str(target)])
     assert str(target) in message and ("truncated or corrupt" in message or "damaged" in message)

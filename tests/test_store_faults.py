@@ -7,14 +7,13 @@ One small study: the example aircraft at 12 and 16 m/s, 0.5 s at 256 Hz, one mem
 """
 
 import fcntl
-import json
 import os
 import shutil
 
 import pytest
+from helpers import cli_error
 
 import jaxtaxi as jt
-from jaxtaxi.cli import main
 from jaxtaxi.errors import ParameterError
 from jaxtaxi.results import read_store
 from jaxtaxi.results.errors import ResultsFileError
@@ -48,19 +47,12 @@ def _damage(path, variable: str) -> None:
         fh.write(b"\x7f" * min(4096, info.size))
 
 
-def _error(capsys, args) -> str:
-    code = main([*args, "--json"])
-    captured = capsys.readouterr()
-    assert code == 2, captured.err + captured.out
-    assert "Traceback" not in captured.err and "internal error" not in captured.err
-    return json.loads(captured.out)["error"]["message"]
-
 
 def test_a_damaged_finished_store_is_refused_by_the_rerun_the_plots_and_the_readers(capsys, reference, tmp_path):
     out = tmp_path / "study.nc"
     shutil.copy(reference, out)
     _damage(out, "pilot_az")
-    message = _error(capsys, [*ARGS, "--out", str(out)])
+    message = cli_error(capsys, [*ARGS, "--out", str(out)])
     assert f"--out = '{out}'" in message and "variable pilot_az" in message and "delete it to run the sweep again" in message
     with pytest.raises(ResultsFileError, match="variable pilot_az"):
         draw_figures(out, tmp_path)
@@ -114,7 +106,7 @@ def test_an_existing_file_that_is_no_store_is_refused_and_left(capsys, tmp_path,
     out.write_bytes(b"someone's notes")
     os.chmod(out, 0o444)
     monkeypatch.setattr(study_module, "integrate_chunk", lambda *a, **k: pytest.fail("integrated before refusing"))
-    message = _error(capsys, [*ARGS, "--out", str(out)])
+    message = cli_error(capsys, [*ARGS, "--out", str(out)])
     assert "a new file name or a sweep store: this file exists and is not one" in message
     assert out.read_bytes() == b"someone's notes"
 

@@ -6,7 +6,7 @@ differentiable JAX surrogate.
   is chosen.
 - `make_surrogate`, `band_rms`, `comfort_cost` (JAX): smooth band rms and cost.
 """
-from ..lazy import load
+from ..lazy import exports
 
 _EXPORTS = {
     "BOUNDARIES": "ansi",
@@ -38,12 +38,4 @@ _EXPORTS = {
 }
 """Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    return load(__name__, _EXPORTS, name)
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)

@@ -11,7 +11,7 @@ identification from a record, strut tuning for comfort and sensitivities.
 - `strut`: `tune_struts` and the exact check; `sensitivity`: normalised sensitivities.
 """
 
-from ..lazy import load
+from ..lazy import exports
 
 _EXPORTS = {
     "DampingFit": "damping",
@@ -40,12 +40,4 @@ _EXPORTS = {
 }
 """Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    return load(__name__, _EXPORTS, name)
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)

@@ -10,7 +10,7 @@ Typical use::
     run = read_sol103("run.op2", "run.f06", "run.bdf")   # any model's own SOL 103 results
     airframe = jaxtaxi.nastran.airframe.airframe_from_sol103(run, 0.02, stations={"pilot": 1234}, units="mm-t-s")
 """
-from ..lazy import load
+from ..lazy import exports
 
 _EXPORTS = {
     "FEModel": "bdf",
@@ -32,12 +32,4 @@ _EXPORTS = {
 }
 """Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    return load(__name__, _EXPORTS, name)
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)

@@ -3,7 +3,7 @@
 `Run` is the layout every format shares (`jaxtaxi.results.run`); `write_run` / `read_run`
 pick the format by extension; `to_dataset` gives the xarray form a sweep store extends.
 """
-from ..lazy import load
+from ..lazy import exports
 
 _EXPORTS = {
     "ResultsFileError": "errors",
@@ -19,12 +19,4 @@ _EXPORTS = {
 }
 """Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    return load(__name__, _EXPORTS, name)
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)

@@ -10,7 +10,7 @@
 - `bump_index`: the Boeing bump-index straightedge scan.
 - `plots`, `command`: figures and the ``jaxtaxi runway`` command.
 """
-from ..lazy import load
+from ..lazy import exports
 
 _EXPORTS = {
     "BumpScan": "bump_index",
@@ -46,12 +46,4 @@ _EXPORTS = {
 }
 """Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    return load(__name__, _EXPORTS, name)
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)

@@ -18,7 +18,7 @@ assemble), ``plots``, ``command`` (the CLI), ``phases`` (flat-spot and unbalance
 studied uncertainty: random draws and their envelope, behind ``jaxtaxi envelope``).
 """
 
-from ..lazy import load
+from ..lazy import exports
 
 _EXPORTS = {
     "STATUS": "batch",
@@ -34,8 +34,4 @@ _EXPORTS = {
 }
 """Public name -> the module that defines it (imported on first use, `jaxtaxi.lazy`)."""
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    return load(__name__, _EXPORTS, name)
+__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)
