@@ -1,6 +1,7 @@
 """The README is a user's guide that stays true: at most 300 lines, every Python block runs
 verbatim, every ``jaxtaxi`` command of its shell blocks runs (from a folder outside the
-checkout), and every other shell line names extras, files and tools that exist.
+checkout), the notebook command makes a notebook, and every other shell line names extras,
+files and tools that exist.
 
 The set-up line's ``jaxtaxi demo`` is `tests/test_cli.py`'s demo test, ``python -m pytest`` is
 what `.ci/run` calls, the studies run in `tests/test_studies.py` and ``mkdocs build --strict``
@@ -43,6 +44,20 @@ def test_every_shell_line_names_what_exists():
             assert "python -m pytest -n 2" in line and "python -m pytest -n 2\n" in ci, line
         if "mkdocs build" in line:
             assert "mkdocs build --strict" in ci and (ROOT / "mkdocs.yml").is_file(), line
+
+
+def test_the_notebook_command_makes_a_notebook_of_a_study(tmp_path):
+    pytest.importorskip("jupytext", reason="the docs extra is not installed (pip install -e '.[docs]')")
+    lines = [line for line in _shell_lines() if line.startswith("jupytext ")]
+    assert lines
+    for line in lines:
+        argv = shlex.split(line)
+        study = next(a for a in argv if a.startswith("studies/"))
+        (tmp_path / "studies").mkdir(exist_ok=True)
+        (tmp_path / study).write_text((ROOT / study).read_text())
+        done = subprocess.run([sys.executable, "-m", "jupytext", *argv[1:]], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        assert (tmp_path / study).with_suffix(".ipynb").is_file()
 
 
 @pytest.mark.slow  # the quick start's runs: about 1 min on 2 cores
