@@ -209,8 +209,13 @@ def select(model: TaxiModel, path: str) -> Selection:
     m = _PATH.match(path)
     leaves = _float_leaves(model)
     if m is None or m.group(1) not in leaves:
+        import difflib
+
         listing = "; ".join(f"{p} {d}" for p, d in valid_paths(model).items())
-        raise ParameterError("parameter path", path, f"one of: {listing}")
+        asked = m.group(1) if m is not None else path.strip()
+        close = difflib.get_close_matches(asked, list(leaves), n=2, cutoff=0.6)
+        hint = f" (did you mean {' or '.join(close)}?)" if close else ""
+        raise ParameterError("parameter path", path, f"a parameter path{hint}: one of: {listing}")
     leaf_path, selectors = m.group(1), m.group(2)
     leaf = leaves[leaf_path]
     axes = _axes(leaf_path, leaf)

@@ -20,8 +20,8 @@ from helpers import rigid_single_spring_case
 
 from jaxtaxi.atomic import atomic_write_bytes, remove_stale_temporaries
 from jaxtaxi.cli import main
-from jaxtaxi.cli.errors import finite_json, json_text
 from jaxtaxi.config import example_case_path
+from jaxtaxi.strict_json import finite_json, json_text
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = example_case_path().parent

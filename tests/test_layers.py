@@ -4,7 +4,8 @@ The folders are the architecture (docs/architecture.md); each module sits in one
 `LAYERS` and may import modules of its own layer and of the layers below it, never above:
 
     base     the lazy namespace and what everything uses: errors, leaves, constants, atomic and output_paths
-             (files), notes (stderr), lazy (public names on first use), data_files
+             (files), notes (stderr), lazy (public names on first use),
+             strict_json (no NaN in JSON), data_files
     runway   the road: profiles, files, PSDs, bump indices (jaxtaxi.runway)
     physics  the aircraft on its gears and the pure vector field (jaxtaxi.physics)
     cases    what builds a model: case files (config), Nastran decks (nastran), parameter paths (params)
@@ -62,6 +63,7 @@ PLACES = [
     ("jaxtaxi.output_paths", "base"),
     ("jaxtaxi.notes", "base"),
     ("jaxtaxi.lazy", "base"),
+    ("jaxtaxi.strict_json", "base"),
     ("jaxtaxi.data_files", "base"),
 ]
 """(fnmatch pattern of module names, layer): the first pattern that matches places a module."""
@@ -295,7 +297,7 @@ def test_the_namespace_is_lazy_and_each_name_loads_only_its_modules():
     out = json.loads(done.stdout.splitlines()[-1])
     assert out["bare"] == ["jaxtaxi", "jaxtaxi.lazy"] and not out["bare_jax"]  # import jaxtaxi loads nothing else
     # the command line starts light (Ctrl-C is handled before JAX is imported): its entry point and error contract
-    assert out["cli"] == ["jaxtaxi", "jaxtaxi.cli", "jaxtaxi.cli.errors", "jaxtaxi.lazy"] and not out["cli_jax"]
+    assert out["cli"] == ["jaxtaxi", "jaxtaxi.cli", "jaxtaxi.cli.errors", "jaxtaxi.lazy", "jaxtaxi.strict_json"] and not out["cli_jax"]
     exports = _exports()
     assert set(out["exports"]) == set(exports)
     for name, new in out["exports"].items():

@@ -118,3 +118,15 @@ def test_overlapping_or_out_of_bounds_parameters_are_refused():
     with pytest.raises(jt.ParameterError, match="lower < upper"):
         Parameter("gravity", "none", 1.0, 1.0)
     assert math.isinf(Parameter("gravity").upper)
+
+
+def test_an_unknown_path_suggests_the_close_ones_and_lists_the_rest():
+    model = jt.load_case(jt.config.example_case_path()).model
+    with pytest.raises(jt.ParameterError) as err:
+        select(model, "gears.strut.orifice_area_compresion[main]")
+    message = str(err.value)
+    assert "a parameter path (did you mean gears.strut.orifice_area_compression or " in message
+    assert "one of: airframe.mass" in message
+    with pytest.raises(jt.ParameterError) as err:
+        select(model, "nonsense")
+    assert "did you mean" not in str(err.value) and "a parameter path: one of: airframe.mass" in str(err.value)

@@ -250,3 +250,26 @@ def test_convert_of_another_tools_csv_keeps_its_units(tmp_path, capsys):
     assert back.specs["acc"].units == "g" and list(back.time) == [0.0, 0.25] and list(back.channels["acc"]) == [0.5, -0.125]
     assert main(["convert", str(tmp_path / "log.csv"), str(tmp_path / "log.txt")]) == 2
     assert "jaxtaxi convert: error: " in capsys.readouterr().err
+
+
+def _refuse_constant(name):
+    raise AssertionError(f"non-standard JSON constant {name} in meta_json")
+
+
+@pytest.mark.parametrize("suffix", list(FORMATS))
+def test_meta_json_is_strict_json_with_null_for_non_finite_values(tmp_path, suffix):
+    run = _run()
+    run.meta["summary"] = {"peak_pilot_az_g": float("nan"), "margin_dB": [float("inf"), -float("inf"), 1.5]}
+    path = write_run(tmp_path / f"run{suffix}", run)
+    if suffix == ".nc":
+        with xr.open_dataset(path, engine="h5netcdf", decode_cf=False) as ds:
+            text = ds.attrs["meta_json"]
+    elif suffix == ".npz":
+        text = str(np.load(path, allow_pickle=False)["meta_json"])
+    elif suffix == ".mat":
+        text = str(scipy.io.loadmat(path)["meta_json"][0])
+    else:
+        text = next(line for line in path.read_text().splitlines() if line.startswith("# meta_json: "))[len("# meta_json: "):]
+    meta = json.loads(text, parse_constant=_refuse_constant)
+    assert meta["summary"] == {"peak_pilot_az_g": None, "margin_dB": [None, None, 1.5]}
+    assert read_run(path).meta["summary"]["peak_pilot_az_g"] is None

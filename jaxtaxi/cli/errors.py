@@ -22,11 +22,12 @@ import argparse
 import contextlib
 import io
 import json
-import math
 import os
 import sys
 import traceback
 import warnings
+
+from ..strict_json import json_text
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -46,25 +47,6 @@ class CheckedParser(argparse.ArgumentParser):
     def error(self, message):
         where = message.split(":", 1)[0] if message.startswith("argument ") else None
         raise UsageError(f"{message} (see: {self.prog} --help)", where)
-
-
-def finite_json(value):
-    """``value`` with numpy scalars and arrays as Python numbers and lists, tuples as lists
-    and every non-finite float (NaN, +-inf) as ``None``."""
-    if isinstance(value, dict):
-        return {str(k): finite_json(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [finite_json(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, str | bytes):  # numpy arrays and scalars
-        return finite_json(value.tolist())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
-def json_text(value) -> str:
-    """One line of strict JSON (no NaN/Infinity) for ``value`` (see `finite_json`)."""
-    return json.dumps(finite_json(value), allow_nan=False)
 
 
 def print_json(value) -> None:

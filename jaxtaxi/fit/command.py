@@ -20,7 +20,6 @@ Progress goes to stderr; ``--json`` prints one JSON object on stdout.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 from pathlib import Path
@@ -28,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cli.args import add_json_option, nonnegative_float, positive_float, positive_int
+from ..cli.errors import print_json
 from ..cli.float64 import enable_x64
 from ..errors import ParameterError
 from ..notes import note
@@ -140,7 +140,7 @@ def cmd_fit_damping(args) -> int:
         summary["fitted_case"] = str(write_damping_case(case, fit.mode_damping(), args.out, bands=bands))
     summary["wall_time_s"] = time.perf_counter() - start
     if args.json:
-        print(json.dumps(summary))
+        print_json(summary)
     else:
         print(f"damping fit ({fit.method}): {fit.result.message}; loss {fit.initial_loss:.4g} -> {fit.final_loss:.4g} "
               f"in {fit.result.iterations} iterations, {summary['wall_time_s']:.0f} s")
@@ -242,7 +242,7 @@ def cmd_fit_strut(args) -> int:
         summary["tuned_case"] = str(write_strut_case(case, values, args.out))
     summary["wall_time_s"] = time.perf_counter() - start
     if args.json:
-        print(json.dumps(summary))
+        print_json(summary)
     else:
         print(f"strut tuning: {tuning.result.message}; loss {tuning.objective_before:.4g} -> {tuning.objective_after:.4g}")
         for p in summary["parameters"]:
@@ -278,7 +278,7 @@ def cmd_sensitivity(args) -> int:
         save_figure(result.tornado(), Path(args.plot))
         summary["figure"] = str(args.plot)
     if args.json:
-        print(json.dumps(summary))
+        print_json(summary)
     else:
         print(result.format_table())
     return 0

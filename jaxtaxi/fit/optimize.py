@@ -29,7 +29,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
-import json
 import math
 import time
 from collections.abc import Callable
@@ -43,6 +42,7 @@ import optax
 
 from ..atomic import atomic_write_bytes
 from ..errors import ParameterError
+from ..strict_json import json_text
 
 
 @dataclasses.dataclass
@@ -79,7 +79,7 @@ class History:
         iteration, a column per parameter value)."""
         path = Path(path)
         if path.suffix == ".json":
-            data = json.dumps(self.to_dict(), indent=1).encode()
+            data = json_text(self.to_dict(), indent=1).encode()
         elif path.suffix == ".csv":
             out = io.StringIO()
             writer = csv.writer(out, lineterminator="\n")

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..physics.model import Channel
+from ..strict_json import json_text
 from .errors import ResultsFileError
 from .run import FORMAT_VERSION, TIME_UNITS, Run, check_lengths, flat_names, from_layout, split_time
 
@@ -40,8 +41,8 @@ def to_bytes(run: Run) -> bytes:
         header += [column + suffix for column in flat_names(name, run.specs[name].dims, run.coords)]
     text = io.StringIO()
     text.write(f"# jaxtaxi results, format_version {FORMAT_VERSION}\n")
-    text.write(_META + json.dumps(run.meta) + "\n")
-    text.write(_LAYOUT + json.dumps(run.layout()) + "\n")
+    text.write(_META + json_text(run.meta) + "\n")
+    text.write(_LAYOUT + json_text(run.layout()) + "\n")
     csv.writer(text, lineterminator="\n").writerow(header)
     table = np.column_stack([run.time, *columns.values()])
     text.writelines(",".join(map(repr, row)) + "\n" for row in table.tolist())

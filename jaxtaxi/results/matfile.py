@@ -22,6 +22,7 @@ import numpy as np
 import scipy.io
 
 from ..physics.model import Channel
+from ..strict_json import json_text
 from .errors import ResultsFileError
 from .run import FORMAT_VERSION, TIME_UNITS, Run, as_vector, check_lengths, from_layout, split_time
 
@@ -45,7 +46,7 @@ def to_bytes(run: Run) -> bytes:
         "units": {"time": TIME_UNITS, **{n: s.units for n, s in specs.items() if s.units is not None}},
         "long_name": {n: s.description for n, s in specs.items()},
         "dims": {n: ",".join(s.dims) for n, s in specs.items()},
-        "meta_json": json.dumps(run.meta),
+        "meta_json": json_text(run.meta),
         "format_version": FORMAT_VERSION,
     }
     if run.coords:  # savemat writes an empty struct as an unreadable [[None]]

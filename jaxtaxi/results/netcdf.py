@@ -21,6 +21,7 @@ import numpy as np
 import xarray as xr
 
 from ..physics.model import Channel
+from ..strict_json import json_text
 from .errors import ResultsFileError
 from .run import FORMAT_VERSION, TIME_UNITS, MemberAxis, Run, check_time_units
 
@@ -51,9 +52,9 @@ def to_dataset(run: Run) -> xr.Dataset:
     for name, values in run.summaries.items():
         spec = run.summary_specs[name]
         variables[name] = ((*members, *spec.dims), values, _attrs(spec))
-    attrs = {"meta_json": json.dumps(run.meta), "format_version": FORMAT_VERSION}
+    attrs = {"meta_json": json_text(run.meta), "format_version": FORMAT_VERSION}
     if members:
-        attrs["member_dims_json"] = json.dumps(list(members))
+        attrs["member_dims_json"] = json_text(list(members))
     return xr.Dataset(variables, coords=coords, attrs=attrs)
 
 

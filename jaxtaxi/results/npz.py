@@ -17,6 +17,7 @@ import zipfile
 
 import numpy as np
 
+from ..strict_json import json_text
 from .errors import ResultsFileError
 from .run import Run, check_lengths, from_layout, legacy_run, split_time
 
@@ -31,8 +32,8 @@ def to_bytes(run: Run) -> bytes:
         buffer,
         time=run.time,
         **run.channels,
-        meta_json=np.asarray(json.dumps(run.meta)),
-        layout_json=np.asarray(json.dumps(run.layout())),
+        meta_json=np.asarray(json_text(run.meta)),
+        layout_json=np.asarray(json_text(run.layout())),
     )
     return buffer.getvalue()
 

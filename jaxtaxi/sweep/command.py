@@ -21,9 +21,9 @@ file system every process sees; process 0 writes the store.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
+from ..cli.errors import print_json
 from ..notes import note
 
 
@@ -39,7 +39,7 @@ def _plot_only(args) -> int:
     for reason in skipped:
         note(f"jaxtaxi sweep: {reason}")
     if args.json:
-        print(json.dumps({"store": str(path), "figures": written, "skipped": skipped}))
+        print_json({"store": str(path), "figures": written, "skipped": skipped})
     else:
         print("figures: " + ", ".join(written))
     return 0
@@ -116,7 +116,7 @@ def run(args) -> int:
     }
     if layout.is_writer:
         if args.json:
-            print(json.dumps(summary))
+            print_json(summary)
         else:
             print(f"store        {outcome.path} ({outcome.state}; {outcome.chunks_integrated} chunks integrated, "
                   f"{outcome.chunks_skipped} skipped)")
@@ -128,9 +128,9 @@ def run(args) -> int:
         for reason in skipped:
             note(f"jaxtaxi sweep: {reason}")
     elif args.json:  # the other processes' own share (the summary of the study is process 0's)
-        print(json.dumps({"process": layout.process_index, "processes": layout.process_count,
-                          "chunks_integrated": outcome.chunks_integrated, "store": str(outcome.path),
-                          "report": "process 0 prints the study's summary"}))
+        print_json({"process": layout.process_index, "processes": layout.process_count,
+                    "chunks_integrated": outcome.chunks_integrated, "store": str(outcome.path),
+                    "report": "process 0 prints the study's summary"})
     all_failed = len(outcome.failed) == outcome.members
     if all_failed and layout.is_writer:
         first = outcome.failed[0]

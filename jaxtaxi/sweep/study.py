@@ -8,7 +8,6 @@ processes summarise the last one), writes the parts and, on process 0, assembles
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import os
 import time
@@ -30,6 +29,7 @@ from ..results.run import KNOWN_CHANNELS, MemberAxis, Run
 from ..runway import Runway
 from ..solver.integrate import SolverOptions, check_run, output_times
 from ..solver.run_budget import steps_per_sample
+from ..strict_json import json_text
 from .batch import OK, REFUSED, STATUS, Change, member_status, nan_channels, refuse, solve_members_jit
 from .checks import MemberChecks, check_members
 from .devices import Layout
@@ -488,6 +488,6 @@ def assemble(plan: SweepPlan, store: StudyStore) -> None:
         "critical_speeds": critical_speed_data(plan),
     }
     run = Run(time_s, channels, {k: KNOWN_CHANNELS[k] for k in channels}, coords, meta, members, summaries, specs)
-    attrs = {"spec_hash": meta["spec_hash"], "spec_json": json.dumps(plan.spec, sort_keys=True), "case_toml": case_text,
-             "versions_json": json.dumps(plan.spec["versions"], sort_keys=True), "solver_json": json.dumps(plan.spec["solver"], sort_keys=True)}
+    attrs = {"spec_hash": meta["spec_hash"], "spec_json": json_text(plan.spec, sort_keys=True), "case_toml": case_text,
+             "versions_json": json_text(plan.spec["versions"], sort_keys=True), "solver_json": json_text(plan.spec["solver"], sort_keys=True)}
     store.finish(run, attrs)
