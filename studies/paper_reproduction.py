@@ -38,7 +38,7 @@ from matplotlib.figure import Figure  # noqa: E402
 import jaxtaxi as jt  # noqa: E402
 from jaxtaxi.atomic import atomic_write_bytes  # noqa: E402
 from jaxtaxi.comfort import BOUNDARIES, check_comfort, limit_level, load_az_table  # noqa: E402
-from jaxtaxi.comfort.plots import plot_ansi_chart  # noqa: E402
+from jaxtaxi.comfort.plots import plot_ansi_chart, plot_frequency_chart  # noqa: E402
 from jaxtaxi.config import example_case_path  # noqa: E402
 from jaxtaxi.constants import STANDARD_GRAVITY as G  # noqa: E402
 from jaxtaxi.physics.statics import static_wheel_loads  # noqa: E402
@@ -310,7 +310,9 @@ if not SMOKE:
     save_figure(figure_pair(["sim1_level", "sim2_level"], "The same on a level runway (flat spots only)"),
                 OUT / "paper_fig7_8_level.png")
     show_figure(OUT / "paper_fig7_8_level.png")
-for tag in ("sim1", "sim2"):
+for tag in ("sim1", "sim2"):  # the paper's Figs. 7b / 8c (band rms on the boundary curves), then per band
+    save_figure(plot_frequency_chart(reports[tag], "FDP"), OUT / f"paper_{tag}_ansi_frequency.png")
+    show_figure(OUT / f"paper_{tag}_ansi_frequency.png")
     save_figure(plot_ansi_chart(reports[tag]), OUT / f"paper_{tag}_ansi.png", dpi=90)
     show_figure(OUT / f"paper_{tag}_ansi.png")
 print(f"wrote {OUT}")

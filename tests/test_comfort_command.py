@@ -12,7 +12,7 @@ from jaxtaxi.comfort.ansi import limit_level, load_az_table
 from jaxtaxi.comfort.check import check_comfort
 from jaxtaxi.comfort.command import comfort_for_demo, load_input, parse_duration, run
 from jaxtaxi.comfort.errors import ComfortError
-from jaxtaxi.comfort.plots import plot_ansi_chart, plot_margins
+from jaxtaxi.comfort.plots import plot_ansi_chart, plot_frequency_chart, plot_margins
 from jaxtaxi.comfort.record import make_record
 from jaxtaxi.constants import STANDARD_GRAVITY
 from jaxtaxi.post.plots import spectrogram, time_history
@@ -43,7 +43,7 @@ def test_results_file_prints_table_and_writes_figures_atomically(tmp_path, signa
     assert _run(["comfort", str(path), "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "FDP (fatigue-decreased proficiency): exceeded in 6.3 Hz" in text
-    assert _pngs(out) == [f"run1_comfort_{n}.png" for n in ("ansi", "margins", "spectrogram", "time")]
+    assert _pngs(out) == [f"run1_comfort_{n}.png" for n in ("ansi", "frequency", "margins", "spectrogram", "time")]
     assert sorted(p.name for p in out.iterdir()) == _pngs(out)  # no temporary files left
 
 
@@ -57,7 +57,7 @@ def test_json_output_is_one_object_and_nothing_else(tmp_path, signal, capsys):
     assert len(data["bands"]) == 20
     assert data["exceeding"]["FDP"] == [6.3]
     assert data["worst"]["FDP"]["nominal_Hz"] == 6.3
-    assert len(_pngs(tmp_path)) == 4  # default --out: beside the input
+    assert len(_pngs(tmp_path)) == 5  # default --out: beside the input
 
 
 def test_csv_in_g_reads_the_same_record_as_si_npz(tmp_path, signal):
@@ -131,7 +131,8 @@ def test_comfort_for_demo_returns_json_ready_summary(tmp_path, signal):
     assert summary["verdict_boundary"] == "RC" and summary["discomfort_bands"] == summary["exceeding"]["RC"]
     assert summary["exceeding"]["FDP"] == [6.3]
     assert set(summary["worst"]) == {"FDP", "EL", "RC"}
-    assert len(summary["figures"]) == 2 and all((tmp_path / "demo" / p.split("/")[-1]).exists() for p in summary["figures"])
+    assert len(summary["figures"]) == 3 and all((tmp_path / "demo" / p.split("/")[-1]).exists() for p in summary["figures"])
+    assert any(p.endswith("demo_comfort_frequency.png") for p in summary["figures"])
 
 
 def test_figures_are_figures(signal):
@@ -139,6 +140,16 @@ def test_figures_are_figures(signal):
     report = check_comfort(t, az)
     ansi = plot_ansi_chart(report)
     assert isinstance(ansi, Figure) and len(ansi.axes) == 20
+    chart = plot_frequency_chart(report, "FDP")
+    lines = chart.axes[0].get_lines()
+    table = load_az_table()
+    own = next(line for line in lines if line.get_linewidth() > 2)  # the record's exposure, clamped to 1 min
+    expected = [float(limit_level(table, i, report.daily_exposure, "FDP")) for i in range(20)]
+    np.testing.assert_allclose(own.get_ydata(), expected)
+    np.testing.assert_allclose(own.get_ydata(), [table.level(i, "FDP")[0] for i in range(20)])  # a 34 s record: 1 min
+    record = next(line for line in lines if line.get_marker() == "o" and line.get_linestyle() == "-")
+    np.testing.assert_allclose(record.get_ydata(), [b.rms for b in report.bands if b.rms > 0])
+    assert len([line for line in lines if line.get_linewidth() == 0.9]) == table.time.size  # 1 min ... 24 h
     margins = plot_margins(report)
     assert len(margins.axes[0].patches) == 60  # 20 bands x 3 boundaries
     assert len(time_history(t, az, speed=np.linspace(0, 20, t.size)).axes) == 2

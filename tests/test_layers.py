@@ -64,6 +64,7 @@ PLACES = [
     ("jaxtaxi.notes", "base"),
     ("jaxtaxi.lazy", "base"),
     ("jaxtaxi.strict_json", "base"),
+    ("jaxtaxi.choices", "base"),
     ("jaxtaxi.data_files", "base"),
 ]
 """(fnmatch pattern of module names, layer): the first pattern that matches places a module."""
@@ -360,3 +361,32 @@ def test_shared_options_are_declared_once_and_the_default_rate_is_one_constant()
                for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, ast.Constant) and node.value == 1024.0
                and isinstance(node.value, float)]
     assert literal == [next(m for m in literal if m.startswith("jaxtaxi.constants:"))], literal
+
+
+def test_the_command_lines_choices_are_the_tables_keys():
+    from jaxtaxi import choices
+    from jaxtaxi.comfort.record import UNITS
+    from jaxtaxi.physics.model import CHANNELS
+    from jaxtaxi.results.formats import FORMATS
+    from jaxtaxi.runway.presets import PRESET_NAMES
+
+    assert choices.CHANNEL_NAMES == tuple(CHANNELS)
+    assert choices.RESULTS_EXTENSIONS == tuple(FORMATS)
+    assert choices.RUNWAY_PRESET_NAMES == PRESET_NAMES
+    assert choices.ACCELERATION_UNITS == tuple(UNITS)
+
+
+_HELP_PROBE = """
+import sys, time
+start = time.perf_counter()
+import jaxtaxi.cli
+jaxtaxi.cli.build_parser()
+heavy = sorted(m for m in ("jax", "scipy", "xarray", "matplotlib", "pyNastran", "h5py", "equinox") if m in sys.modules)
+print(heavy)
+"""
+
+
+def test_building_the_parser_imports_no_heavy_library():
+    done = subprocess.run([sys.executable, "-c", _HELP_PROBE], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]", done.stdout

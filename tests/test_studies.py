@@ -30,6 +30,7 @@ def _check_paper_reproduction(out: Path) -> None:
     assert len(report["claims"]) >= 4 and all(isinstance(c["reproduced"], bool) for c in report["claims"])
     assert 5.6 < report["aircraft"]["fuselage_mode_on_gears_Hz"] < 6.0
     assert (out / "paper_fig7_8.png").exists()
+    assert (out / "paper_sim1_ansi_frequency.png").exists() and (out / "paper_sim2_ansi_frequency.png").exists()
 
 
 def _check_sensitivity_study(out: Path) -> None:

@@ -287,14 +287,13 @@ def cmd_envelope(args) -> int:
 
 def register(sub) -> None:
     """Add the ``simulate``, ``demo`` and ``envelope`` subcommands to the subparsers ``sub``."""
-    from ..physics.model import CHANNELS
-    from ..results import FORMATS
+    from ..choices import CHANNEL_NAMES, RESULTS_EXTENSIONS
 
     sim = sub.add_parser("simulate", help="simulate a taxi run of a case file")
     sim.add_argument("config", help="case TOML file (see data/gbj18.toml)")
     _add_maneuver_arguments(sim)
     add_output_rate_option(sim)
-    sim.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNELS) - {"pilot_az"}),
+    sim.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNEL_NAMES) - {"pilot_az"}),
                      help="extra output channels (pilot_az is always written)")
     sim.add_argument("--solver", choices=SOLVERS, default="fixed",
                      help="fixed 1/2048 s steps (default, comfort grade), adaptive (rtol 1e-4, faster for one run), "
@@ -315,7 +314,7 @@ def register(sub) -> None:
     demo.add_argument("--end-speed", type=positive_float, default=24.0, help="ramp end speed [m/s]")
     demo.add_argument("--duration", type=positive_float, default=40.0,
                       help="ramp duration [s] (>= 31.2 s for the comfort check)")
-    demo.add_argument("--format", choices=[suffix[1:] for suffix in FORMATS], default="npz",
+    demo.add_argument("--format", choices=[suffix[1:] for suffix in RESULTS_EXTENSIONS], default="npz",
                       help="format of the results file demo_results.FORMAT")
     add_json_option(demo, "the summary")
     demo.set_defaults(func=cmd_demo)

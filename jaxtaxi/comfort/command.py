@@ -13,22 +13,23 @@ daily time the condition lasts, which the record stands for (default: the record
 reduced-comfort boundary).
 """
 
+from __future__ import annotations
+
 import argparse
 import math
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..choices import ACCELERATION_UNITS
 from ..cli.args import sample_rate
-from ..post.plots import save_figure, spectrogram, time_history
-from ..results import read_run
 from .ansi import BOUNDARIES, DISCOMFORT_BOUNDARY
-from .check import check_comfort
 from .errors import ComfortError
-from .plots import plot_ansi_chart, plot_margins
-from .record import UNITS, check_sample_rate
-from .report import ComfortReport
+
+if TYPE_CHECKING:
+    from .report import ComfortReport
 
 #: Duration units accepted by `parse_duration` -> seconds.
 DURATION_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
@@ -52,6 +53,9 @@ FILE_UNITS = {"m/s2": "m/s2", "m/s^2": "m/s2", "m/s²": "m/s2", "m s-2": "m/s2",
 def load_input(path: Path, channel: str | None = None, units: str | None = None, rate: float | None = None):
     """Read ``(time [s], acceleration, units, meta, speed [m/s] or None)`` of one channel of
     ``path`` (see the module docstring); ``units`` is a `UNITS` flag."""
+    from ..results import read_run
+    from .record import check_sample_rate
+
     run = read_run(path)
     name = _channel(run, channel, path)
     values = run.channels[name]
@@ -87,6 +91,8 @@ def _channel(run, channel: str | None, path) -> str:
 
 def _units(file_units: str | None, flag: str | None, name: str, path) -> str:
     """The `UNITS` flag of channel ``name``: the file's (``flag`` must agree) or ``flag``."""
+    from .record import UNITS
+
     if file_units is None:
         if flag is None:
             raise ComfortError(
@@ -102,10 +108,13 @@ def _units(file_units: str | None, flag: str | None, name: str, path) -> str:
 
 
 def write_figures(report: ComfortReport, out_dir: Path, stem: str, signal=None) -> list[str]:
-    """Write the ANSI chart and margin bars (and, with ``signal = (time, a_z m/s², speed or
+    """Write the ANSI frequency chart, the per-band exposure chart and margin bars (and, with ``signal = (time, a_z m/s², speed or
     None)``, the time history and spectrogram) as PNGs; return their paths."""
+    from ..post.plots import save_figure, spectrogram, time_history
+    from .plots import plot_ansi_chart, plot_frequency_chart, plot_margins
+
     out_dir.mkdir(parents=True, exist_ok=True)
-    figures = {"ansi": plot_ansi_chart(report), "margins": plot_margins(report)}
+    figures = {"frequency": plot_frequency_chart(report), "ansi": plot_ansi_chart(report), "margins": plot_margins(report)}
     if signal is not None:
         time, accel, speed = signal
         figures["time"] = time_history(time, accel, speed)
@@ -126,6 +135,8 @@ def comfort_for_demo(time, pilot_az, out_dir) -> dict:
     bands exceeding each boundary, the worst band and margin [dB] per boundary, the ISO 2631-1:1997
     summary and the figure paths.
     """
+    from .check import check_comfort
+
     report = check_comfort(time, pilot_az, "m/s2")
     summary = report.to_dict()
     return {
@@ -141,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
     from ..cli.errors import print_json
     from ..output_paths import check_output_folder
     from ..solver.interrupts import checkpoint
+    from .check import check_comfort
+    from .record import UNITS
 
     path = Path(args.input)
     out_dir = check_output_folder(Path(args.out) if args.out else path.resolve().parent, "--out")
@@ -171,7 +184,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument("input", help="results file or record (.npz, .mat, .nc, .csv)")
     parser.add_argument("--channel", default=None, help="channel to check (default pilot_az, else the only one)")
-    parser.add_argument("--units", choices=sorted(UNITS), default=None,
+    parser.add_argument("--units", choices=sorted(ACCELERATION_UNITS), default=None,
                         help="acceleration unit of the channel (required where the file does not carry it)")
     parser.add_argument("--rate", type=sample_rate, default=None, help="sample rate [Hz] of a file without a time axis")
     parser.add_argument("--daily-exposure", default=None, metavar="DURATION",

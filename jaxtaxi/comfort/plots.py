@@ -3,7 +3,7 @@
 import numpy as np
 from matplotlib.figure import Figure
 
-from .ansi import BOUNDARIES, load_az_table
+from .ansi import BOUNDARIES, limit_level, load_az_table
 from .report import ComfortReport
 
 _COLOURS = {"EL": "tab:red", "FDP": "tab:orange", "RC": "tab:green"}
@@ -43,6 +43,49 @@ def plot_ansi_chart(report: ComfortReport) -> Figure:
     axes.flat[0].legend(fontsize=7, loc="lower left")
     fig.suptitle(f"ANSI S3.18-1979 a_z check, record {report.duration:.0f} s for a daily exposure of "
                  f"{report.daily_exposure:.0f} s (level = amplitude/√2; exposures under 1 min judged at the 1-min value)")
+    return fig
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds / 3600:g} h" if seconds >= 3600 else f"{seconds / 60:g} min"
+
+
+def plot_frequency_chart(report: ComfortReport, boundary: str | None = None) -> Figure:
+    """The paper's ANSI chart (its Figs. 7b and 8c): one-third-octave band rms against band
+    frequency, 1-80 Hz, on the curves of ``boundary`` (default the report's verdict boundary)
+    for each tabulated exposure time (1 min ... 24 h), with the curve at the record's own daily
+    exposure (clamped to 1 min ... 24 h) drawn thick. A band above that curve exceeds the
+    boundary in rms; the verdict itself reads each band's rainflow exposure curve
+    (`plot_ansi_chart`)."""
+    boundary = boundary or report.boundary
+    table = load_az_table()
+    nominal = np.array([band.nominal for band in report.bands])
+    rms = np.array([band.rms for band in report.bands])
+    fig = Figure(figsize=(8.5, 6.0), layout="constrained")
+    ax = fig.add_subplot()
+    shades = np.linspace(0.25, 0.75, table.time.size)
+    for j, seconds in enumerate(table.time):
+        curve = [table.level(i, boundary)[j] for i in range(nominal.size)]
+        ax.loglog(nominal, curve, color=str(shades[j]), lw=0.9)
+        ax.annotate(_duration(float(seconds)), (nominal[-1], curve[-1]), xytext=(3, 0), textcoords="offset points",
+                    fontsize=7, va="center", color="0.35")
+    own = [float(limit_level(table, i, report.daily_exposure, boundary)) for i in range(nominal.size)]
+    clamped = float(table.clamp(report.daily_exposure))
+    ax.loglog(nominal, own, color=_COLOURS[boundary], lw=2.2,
+              label=f"{boundary} at the record's exposure ({report.daily_exposure:.0f} s, read at {_duration(clamped)})")
+    positive = rms > 0
+    ax.loglog(nominal[positive], rms[positive], "k-o", ms=4, lw=1.2, label="record: band rms")
+    over = positive & (rms > np.array(own))
+    if over.any():
+        ax.loglog(nominal[over], rms[over], "o", ms=8, mfc="none", mec="tab:red", mew=1.5, label="above the thick curve")
+    ax.set_xlim(0.9, 100.0)
+    ax.set_xticks([1, 2, 4, 8, 16, 31.5, 63], ["1", "2", "4", "8", "16", "31.5", "63"])
+    ax.set_xlabel("one-third-octave band centre frequency [Hz]")
+    ax.set_ylabel("acceleration a_z [m/s² rms]")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(f"ANSI S3.18-1979 {BOUNDARIES[boundary][1]} ({boundary}) boundaries, 1 min to 24 h (grey, "
+                 "labelled at 80 Hz)", fontsize=9)
     return fig
 
 

@@ -286,7 +286,7 @@ def cmd_sensitivity(args) -> int:
 
 def register(subparsers) -> None:
     """Add ``fit`` (with ``damping`` and ``strut``) and ``sensitivity`` to ``subparsers``."""
-    from ..runway.presets import PRESET_NAMES
+    from ..choices import RUNWAY_PRESET_NAMES as PRESET_NAMES
 
     fit = subparsers.add_parser("fit", help="fit modal damping to a record, or tune struts for comfort",
                                 description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

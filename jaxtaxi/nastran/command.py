@@ -16,13 +16,16 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..cli.args import nonnegative_float, positive_int
-from .bdf import FEModel, read_fe_model
 from .errors import NastranInputError
-from .modes import ModalModel, craig_bampton, fe_shapes, normal_modes
+
+if TYPE_CHECKING:
+    from .bdf import FEModel
+    from .modes import ModalModel
 
 DIRECTIONS = ("x", "y", "z", "rx", "ry", "rz")
 
@@ -85,6 +88,8 @@ def dominant_directions(fe: FEModel, model: ModalModel) -> list[str]:
 
 def mode_table(fe: FEModel, model: ModalModel, stations: dict[str, int]) -> dict:
     """The mode table as a JSON-ready dict (frequencies in Hz, eigenvalues in rad^2/s^2)."""
+    from .modes import fe_shapes
+
     phi = fe_shapes(fe, model)
     gen_mass = np.einsum("ij,ij->j", phi, fe.mass @ phi)
     dominant = dominant_directions(fe, model)
@@ -203,6 +208,8 @@ def _results(args):
 
 
 def _deck(args):
+    from .bdf import read_fe_model
+    from .modes import craig_bampton, normal_modes
     for flag in ("f06", "bdf", "subcase"):
         if getattr(args, flag) is not None:
             raise NastranInputError(f"--{flag.replace('_', '-')} is for results (MODEL.op2 or MODEL.f06), not for a BDF")

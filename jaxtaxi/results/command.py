@@ -9,13 +9,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .formats import FORMATS, format_of, read_run, write_run
+from ..choices import RESULTS_EXTENSIONS
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the ``convert`` subcommand; returns 0 (errors raise; `jaxtaxi.cli.main` reports them)."""
     from ..cli.errors import print_json
     from ..output_paths import check_output_file
+    from .formats import format_of, read_run, write_run
 
     check_output_file(args.output, "OUTPUT")
     format_of(Path(args.output))
@@ -34,7 +35,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``convert`` subcommand to an argparse ``subparsers`` object and return its parser."""
     from ..cli.args import add_json_option
 
-    known = ", ".join(FORMATS)
+    known = ", ".join(RESULTS_EXTENSIONS)
     parser = subparsers.add_parser(
         "convert",
         help=f"convert a results file between formats ({known})",

@@ -13,11 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..choices import RUNWAY_PRESET_NAMES
 from ..cli.args import positive_float
 from ..errors import ParameterError
-from .files import Profile, read_profile
-from .presets import PRESET_NAMES, runway_preset
-from .surface import remove_mean_slope
 
 
 def register(subparsers) -> None:
@@ -27,7 +25,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("runway", help="generate (from a PSD) or load a runway profile; CSV + PSD plot",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--preset", choices=PRESET_NAMES,
+    src.add_argument("--preset", choices=RUNWAY_PRESET_NAMES,
                      help="roughness preset: smooth, typical, rough (paved runways), unpaved, or an ISO 8608 class "
                      "mean iso-a ... iso-h (sources: data/README.md, 'Runway presets')")
     src.add_argument("--psd-table", type=Path, metavar="CSV",
@@ -59,6 +57,7 @@ def _units(text: str | None, option: str):
 
 def _target(args):
     from . import psd as P
+    from .presets import runway_preset
 
     if args.preset is not None:
         return runway_preset(args.preset).psd()
@@ -68,6 +67,8 @@ def _target(args):
 
 
 def build_profile(args):
+    from .files import Profile, read_profile
+    from .surface import remove_mean_slope
     """(profile, target PSD or None, wavelength band or None) for parsed arguments."""
     from . import psd as P
 

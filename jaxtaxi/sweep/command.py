@@ -141,8 +141,8 @@ def run(args) -> int:
 
 def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``sweep`` subcommand to an argparse ``subparsers`` object and return its parser."""
+    from ..choices import CHANNEL_NAMES
     from ..cli.args import add_json_option, add_output_rate_option, nonnegative_int
-    from ..physics.model import CHANNELS
 
     parser = subparsers.add_parser("sweep", help="speed x parameter sweep into a resumable NetCDF store",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -156,7 +156,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                         help="a parameter grid (repeatable): PATH=values sets, PATH*=factors scales (paths: jaxtaxi.params)")
     parser.add_argument("--out", help="the store (.nc); an existing one with the same spec resumes")
     parser.add_argument("--chunk", type=int, default=32, help="members per compiled, vmapped chunk (default 32)")
-    parser.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNELS) - {"pilot_az"}),
+    parser.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNEL_NAMES) - {"pilot_az"}),
                         help="extra channels saved per member (pilot_az always)")
     add_output_rate_option(parser)
     parser.add_argument("--solver", choices=("fixed", "adaptive"), default="fixed")
