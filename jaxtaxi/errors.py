@@ -18,7 +18,7 @@ class ParameterError(ValueError):
 
     def __init__(self, field: str, value, valid: str):
         self.field, self.value, self.valid = field, value, valid
-        super().__init__(f"{field} = {_show(value)} is invalid: valid range is {valid}")
+        super().__init__(f"{field} = {_show(value)} is invalid: expected {valid}")
 
     def within(self, prefix: str) -> ParameterError:
         """The same error with ``prefix.`` put in front of the field name."""

@@ -385,7 +385,7 @@ class ParameterSet(eqx.Module):
 def check_model(model: TaxiModel) -> None:
     """Re-run every module's input checks on a concrete ``model`` (`put` and `scale` skip them,
     being traceable): raises `ParameterError` naming the element, e.g.
-    ``gears[main_left].tires[2].flat_spot_depth = 0.6 is invalid: valid range is [0, 0.515)``."""
+    ``gears[main_left].tires[2].flat_spot_depth = 0.6 is invalid: expected [0, 0.515)``."""
     from .errors import check_positive
 
     def recheck(module, prefix):

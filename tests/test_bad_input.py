@@ -176,17 +176,17 @@ CASES = [
      ["runway = ", "a profile covering at least", "never extrapolates"]),
     # ---- command line options
     ("speed-negative", lambda w: ["simulate", "gbj18.toml", "--speed", "-5", "--duration", "1"], 2,
-     ["argument --speed: -5.0 is invalid: valid range is (0, inf)"]),
+     ["argument --speed: -5.0 is invalid: expected (0, inf)"]),
     ("speed-text", lambda w: ["simulate", "gbj18.toml", "--speed", "fast", "--duration", "1"], 2,
-     ["argument --speed: 'fast' is invalid: valid range is a number"]),
+     ["argument --speed: 'fast' is invalid: expected a number"]),
     ("duration-zero", lambda w: ["simulate", "gbj18.toml", "--speed", "18", "--duration", "0"], 2,
-     ["argument --duration: 0.0 is invalid: valid range is (0, inf)"]),
+     ["argument --duration: 0.0 is invalid: expected (0, inf)"]),
     ("duration-inf", lambda w: ["simulate", "gbj18.toml", "--speed", "18", "--duration", "inf"], 2,
-     ["argument --duration: 'inf' is invalid: valid range is a finite number"]),
+     ["argument --duration: 'inf' is invalid: expected a finite number"]),
     ("ramp-nan", lambda w: ["simulate", "gbj18.toml", "--ramp", "10", "nan", "--duration", "1"], 2,
      ["argument --ramp: 'nan' is invalid"]),
     ("output-rate-low", lambda w: ["simulate", "gbj18.toml", "--speed", "18", "--duration", "1", "--output-rate", "100"], 2,
-     ["argument --output-rate: 100.0 is invalid: valid range is [256, inf) Hz"]),
+     ["argument --output-rate: 100.0 is invalid: expected [256, inf) Hz"]),
     ("unknown-option", lambda w: ["simulate", "gbj18.toml", "--speed", "18", "--duration", "1", "--sped", "3"], 2,
      ["unrecognized arguments: --sped 3"]),
     ("unknown-command", lambda w: ["simulte", "gbj18.toml"], 2, ["invalid choice: 'simulte'"]),
@@ -212,9 +212,9 @@ CASES = [
      ["run.xlsx: extension = '.xlsx'", "['.npz', '.mat', '.nc', '.csv']"]),
     # ---- jaxtaxi modes
     ("n-modes-zero", lambda w: ["modes", "gbj18.bdf", "--n-modes", "0", "--no-plots"], 2,
-     ["argument --n-modes: 0 is invalid: valid range is integers >= 1"]),
+     ["argument --n-modes: 0 is invalid: expected integers >= 1"]),
     ("rigid-below-negative", lambda w: ["modes", "gbj18.bdf", "--rigid-below", "-1"], 2,
-     ["argument --rigid-below: -1.0 is invalid: valid range is [0, inf)"]),
+     ["argument --rigid-below: -1.0 is invalid: expected [0, inf)"]),
     ("deck-missing", lambda w: ["modes", "nope.bdf", "--no-plots"], 2, ["nope.bdf does not exist"]),
     ("deck-duplicate-grid", lambda w: ["modes", deck(w, "GRID,126,,-9.6,0.,0.", "GRID,126,,-9.6,0.,0.\nGRID,126,,-9.7,0.,0."),
                                        "--no-plots"], 2,
@@ -241,7 +241,7 @@ CASES = [
      ["acceleration[7] = nan", "finite samples"]),
     ("record-too-short", lambda w: ["comfort", record_csv(w, tone(seconds=5.0))], 2, ["record duration [s]", ">= 31.2 s"]),
     ("record-rate-low", lambda w: ["comfort", record_csv(w, tone()), "--rate", "100"], 2,
-     ["argument --rate: 100.0 is invalid: valid range is [256, inf) Hz"]),
+     ["argument --rate: 100.0 is invalid: expected [256, inf) Hz"]),
     ("record-units-unknown", lambda w: ["comfort", record_csv(w, tone()), "--units", "furlong"], 2,
      ["argument --units: invalid choice: 'furlong'"]),
     ("record-foreign-npz-no-units", lambda w: ["comfort", foreign_npz(w)], 2,
@@ -254,7 +254,7 @@ CASES = [
     ("convert-truncated-mat", lambda w: ["convert", truncated_mat(w), "x.npz"], 2, ["cut.mat: file", "truncated or corrupt"]),
     ("convert-extension", lambda w: ["convert", record_csv(w, tone()), "x.xlsx"], 2, ["extension = '.xlsx'"]),
     ("runway-length-negative", lambda w: ["runway", "--preset", "iso-c", "--length", "-1"], 2,
-     ["argument --length: -1.0 is invalid: valid range is (0, inf)"]),
+     ["argument --length: -1.0 is invalid: expected (0, inf)"]),
     ("runway-load-nan", lambda w: ["runway", "--load", profile_csv(w, [0.0, 0.0, float("nan"), 0.0]), "--out", "o.csv"], 2,
      ["profile.csv:4 elevation = nan"]),
     ("runway-load-mm-as-m", lambda w: ["runway", "--load", profile_csv(w, [0.0, 12.0, -7.0, 3.0]), "--out", "o.csv"], 2,
@@ -376,7 +376,7 @@ def test_a_headerless_case_profile_is_in_metres_unless_its_units_say(work):
 def test_api_airframe_refuses_a_nan_mode_shape():
     shapes = np.zeros((2, 3, 1))
     shapes[1, 2, 0] = np.nan
-    with pytest.raises(ParameterError, match=r"elastic_shapes\[b, z, mode 1\] = nan is invalid: valid range is finite"):
+    with pytest.raises(ParameterError, match=r"elastic_shapes\[b, z, mode 1\] = nan is invalid: expected finite"):
         jt.Airframe(mass=1e4, roll_inertia=1e5, pitch_inertia=1e5, station_names=("a", "b"),
                     station_xyz=np.zeros((2, 3)), elastic_frequency=[5.0], elastic_damping=[0.02], elastic_shapes=shapes)
 
@@ -386,7 +386,7 @@ def test_api_simulate_refuses_an_unresolved_speed_before_compiling():
 
     model = example_model()
     man = jt.Maneuver.constant(300.0, 0.5)
-    with pytest.raises(ParameterError, match=r"speed = 300.0 is invalid: valid range is <= 42.\d m/s"):
+    with pytest.raises(ParameterError, match=r"speed = 300.0 is invalid: expected <= 42.\d m/s"):
         jt.simulate(model, jt.Runway.flat_for(model, man), man)
 
 

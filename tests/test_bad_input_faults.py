@@ -204,7 +204,7 @@ def test_a_read_only_output_folder_is_refused_before_any_work(tmp_path, capsys, 
     traces = TRACE_COUNTS["equilibrium"]
     assert main(["simulate", str(example_case_path()), "--speed", "18", "--duration", "10", "--out", str(folder / "run.npz")]) == 2
     err = capsys.readouterr().err
-    assert f"--out = '{folder / 'run.npz'}' is invalid: valid range is a file in a writable folder ({folder}: " in err
+    assert f"--out = '{folder / 'run.npz'}' is invalid: expected a file in a writable folder ({folder}: " in err
     assert TRACE_COUNTS["equilibrium"] == traces and "Traceback" not in err
     assert main(["demo", "--out", str(folder / "demo")]) == 2
     assert "a writable folder" in capsys.readouterr().err

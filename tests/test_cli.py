@@ -48,14 +48,14 @@ def test_bad_input_exits_with_a_message(tmp_path, capsys):
     code = main(["simulate", str(bad), "--speed", "10", "--duration", "1"])
     assert code == 2
     err = capsys.readouterr().err
-    assert "gears.nose.axle_mass = -40.0" in err and "valid range" in err
+    assert "gears.nose.axle_mass = -40.0" in err and "is invalid: expected" in err
 
 
 def test_simulate_refuses_an_unknown_extension_before_running(tmp_path, capsys):
     code = main(["simulate", str(example_case_path()), "--speed", "10", "--duration", "1", "--out", str(tmp_path / "run.xlsx")])
     assert code == 2
     err = capsys.readouterr().err
-    assert "run.xlsx: extension = '.xlsx' is invalid: valid range is one of ['.npz', '.mat', '.nc', '.csv']" in err
+    assert "run.xlsx: extension = '.xlsx' is invalid: expected one of ['.npz', '.mat', '.nc', '.csv']" in err
     assert "compiling" not in err and list(tmp_path.iterdir()) == []
 
 
@@ -105,3 +105,20 @@ def test_examples_lists_the_shipped_cases_and_copies_them_to_run_anywhere(tmp_pa
     assert main(["examples", "--copy", str(tmp_path / "cases"), "--json"]) == 2
     assert "--force replaces them" in json.loads(capsys.readouterr().out)["error"]["message"]
     assert main(["examples", "--copy", str(tmp_path / "cases"), "--force"]) == 0
+
+
+def test_every_option_with_a_default_shows_it_in_its_help(capsys):
+    from jaxtaxi.cli import build_parser
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices  # noqa: SLF001 (argparse has no public accessor)
+    parsers = dict(commands)
+    parsers.update({f"fit {k}": v for k, v in commands["fit"]._subparsers._group_actions[0].choices.items()})  # noqa: SLF001
+    for name, sub in parsers.items():
+        for action in sub._actions:  # noqa: SLF001
+            default = action.default
+            if (not action.option_strings or action.help is None or default in (None, False) or action.help == "==SUPPRESS=="
+                    or (isinstance(default, list | tuple) and not default) or default == "==SUPPRESS=="):
+                continue
+            text = sub.formatter_class(prog="x")._get_help_string(action) % {"default": default}  # noqa: SLF001
+            assert "default" in text.lower(), (name, action.option_strings, text)

@@ -43,7 +43,7 @@ def test_table_is_the_data_standards_table_with_the_standard_shape():
 
 
 def test_bad_boundary_and_table_errors_name_what_is_wrong(tmp_path):
-    with pytest.raises(ComfortError, match=r"boundary = 'XX' is invalid: valid range is one of \['FDP', 'EL', 'RC'\]"):
+    with pytest.raises(ComfortError, match=r"boundary = 'XX' is invalid: expected one of \['FDP', 'EL', 'RC'\]"):
         limit_level(load_az_table(), 0, 60.0, "XX")
     text = (DATA / "iso2631_1978_az_fdp.csv").read_text()
     header = next(ln for ln in text.splitlines() if not ln.startswith("#"))

@@ -81,13 +81,13 @@ def test_input_errors_exit_2_with_a_message(tmp_path, signal, capsys):
     results = tmp_path / "res.npz"  # a format-1 jaxtaxi results file: its pilot_az is in m/s^2
     np.savez(results, time=t, pilot_az=az, meta_json=json.dumps({"format_version": 1}))
     assert _run(["comfort", str(results), "--units", "g"]) == 2
-    assert "res.npz: --units = 'g' is invalid: valid range is 'm/s2' or omitted: the file gives pilot_az in m/s^2" in capsys.readouterr().err
+    assert "res.npz: --units = 'g' is invalid: expected 'm/s2' or omitted: the file gives pilot_az in m/s^2" in capsys.readouterr().err
     args = argparse.Namespace(input=str(csv), channel=None, units="mps", rate=None, out=None, json=False,
                               daily_exposure=None, boundary="RC")
-    with pytest.raises(ComfortError, match=r"units = 'mps' is invalid: valid range is one of \['g', 'm/s2'\]"):
+    with pytest.raises(ComfortError, match=r"units = 'mps' is invalid: expected one of \['g', 'm/s2'\]"):
         run(args)
     assert _run(["comfort", str(tmp_path / "rec.txt"), "--units", "g"]) == 2
-    assert "extension = '.txt' is invalid: valid range is one of ['.npz', '.mat', '.nc', '.csv']" in capsys.readouterr().err
+    assert "extension = '.txt' is invalid: expected one of ['.npz', '.mat', '.nc', '.csv']" in capsys.readouterr().err
 
 
 def test_daily_exposure_and_boundary_options(tmp_path, signal, capsys):
@@ -111,9 +111,9 @@ def test_daily_exposure_and_boundary_options(tmp_path, signal, capsys):
     assert "standing for a daily exposure of 40 s; verdict = RC (reduced comfort)" in text
     assert "RC (reduced comfort) [verdict]: exceeded in" in text and "e+" not in text
     assert _run(["comfort", str(path), "--daily-exposure", "2 days"]) == 2
-    assert "--daily-exposure = '2 days' is invalid: valid range is a positive duration" in capsys.readouterr().err
+    assert "--daily-exposure = '2 days' is invalid: expected a positive duration" in capsys.readouterr().err
     assert _run(["comfort", str(path), "--daily-exposure", "25h"]) == 2
-    assert "daily exposure [s] = 90000.0 is invalid: valid range is (0, 86400] s" in capsys.readouterr().err
+    assert "daily exposure [s] = 90000.0 is invalid: expected (0, 86400] s" in capsys.readouterr().err
 
 
 def test_parse_duration():

@@ -21,11 +21,11 @@ def _record(duration=40.0, fs=512.0):
 
 def test_sample_rate_below_256_hz():
     t, x = _record(fs=200.0)
-    with pytest.raises(ComfortError, match=r"sample rate fs \[Hz\] = 200.0 is invalid: valid range is >= 256 Hz"):
+    with pytest.raises(ComfortError, match=r"sample rate fs \[Hz\] = 200.0 is invalid: expected >= 256 Hz"):
         check_comfort(t, x)
     with pytest.raises(ComfortError, match=r"fs \[Hz\] = 100.0 is invalid"):
         make_surrogate(4000, 100.0)
-    with pytest.raises(ComfortError, match=r"n_samples = 1 is invalid: valid range is >= 2"):
+    with pytest.raises(ComfortError, match=r"n_samples = 1 is invalid: expected >= 2"):
         make_surrogate(1, 512.0)
 
 
@@ -48,7 +48,7 @@ def test_record_too_short_for_the_lowest_band_says_what_is_needed():
     t, x = _record(duration=10.0, fs=fs)
     with pytest.raises(ComfortError, match=r"record duration \[s\] = 10.0 is invalid.*for the lowest \(1 Hz\) band") as err:
         check_comfort(t, x)
-    assert f"valid range is >= {needed:.1f} s" in str(err.value)
+    assert f"expected >= {needed:.1f} s" in str(err.value)
     t, x = _record(duration=np.ceil(needed), fs=fs)
     check_comfort(t, x)
 
@@ -67,7 +67,7 @@ def test_non_uniform_and_non_increasing_time():
 
 def test_units_flag():
     t, x = _record()
-    with pytest.raises(ParameterError, match=re.escape("units = 'm/s^2' is invalid: valid range is one of ['g', 'm/s2']")):
+    with pytest.raises(ParameterError, match=re.escape("units = 'm/s^2' is invalid: expected one of ['g', 'm/s2']")):
         check_comfort(t, x, units="m/s^2")
     in_g = make_record(t, x / STANDARD_GRAVITY, units="g")
     np.testing.assert_allclose(in_g.accel, make_record(t, x, units="m/s2").accel, rtol=1e-15)
@@ -75,7 +75,7 @@ def test_units_flag():
 
 def test_shapes():
     t, x = _record()
-    with pytest.raises(ComfortError, match=r"acceleration.size = 20479 is invalid: valid range is 20480, the number of time samples"):
+    with pytest.raises(ComfortError, match=r"acceleration.size = 20479 is invalid: expected 20480, the number of time samples"):
         check_comfort(t, x[:-1])
-    with pytest.raises(ComfortError, match=r"acceleration.shape = \(2, 20480\) is invalid: valid range is \(n,\): a 1-D array"):
+    with pytest.raises(ComfortError, match=r"acceleration.shape = \(2, 20480\) is invalid: expected \(n,\): a 1-D array"):
         check_comfort(t, np.stack([x, x]))

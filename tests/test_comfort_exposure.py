@@ -140,7 +140,7 @@ def test_verdict_boundary_and_daily_exposure_options():
     day = check_comfort(t, x, daily_exposure=8 * 3600.0)
     assert day.bands[8].margin_db["FDP"] == pytest.approx(20 * np.log10(1.0 / 0.315), abs=0.05)
     for bad in (0.0, -5.0, 2 * 86400.0, float("nan")):
-        with pytest.raises(ComfortError, match=r"daily exposure \[s\] = .* is invalid: valid range is \(0, 86400\] s"):
+        with pytest.raises(ComfortError, match=r"daily exposure \[s\] = .* is invalid: expected \(0, 86400\] s"):
             check_comfort(t, x, daily_exposure=bad)
     with pytest.raises(ComfortError, match=r"boundary = 'XX' is invalid"):
         check_comfort(t, x, boundary="XX")

@@ -70,9 +70,9 @@ def test_matlab_struct_of_fields_in_g(tmp_path, record, capsys):
     assert main(["comfort", str(path), "--channel", "rec.ax_g", "--units", "g"]) == 0
     assert _table(capsys) == check_comfort(t, 0.1 * az, "g").format_table()
     assert main(["comfort", str(path), "--units", "g"]) == 2
-    assert "rec.mat: --channel = None is invalid: valid range is one of ['rec.az_g', 'rec.ax_g']" in capsys.readouterr().err
+    assert "rec.mat: --channel = None is invalid: expected one of ['rec.az_g', 'rec.ax_g']" in capsys.readouterr().err
     assert main(["comfort", str(path), "--channel", "az", "--units", "g"]) == 2
-    assert "--channel = 'az' is invalid: valid range is one of ['rec.az_g', 'rec.ax_g']" in capsys.readouterr().err
+    assert "--channel = 'az' is invalid: expected one of ['rec.az_g', 'rec.ax_g']" in capsys.readouterr().err
 
 
 def test_csv_with_a_units_row(tmp_path, record):
@@ -83,7 +83,7 @@ def test_csv_with_a_units_row(tmp_path, record):
     time, accel, units, meta, speed = load_input(path)
     assert units == "g" and meta == {} and speed is None
     assert time.tobytes() == t.tobytes() and accel.tobytes() == (az / STANDARD_GRAVITY).tobytes()
-    with pytest.raises(ComfortError, match=r"logger.csv: --units = 'm/s2' is invalid: valid range is 'g' or omitted: the file gives Acc Z in g"):
+    with pytest.raises(ComfortError, match=r"logger.csv: --units = 'm/s2' is invalid: expected 'g' or omitted: the file gives Acc Z in g"):
         load_input(path, units="m/s2")
 
 
@@ -92,7 +92,7 @@ def test_csv_header_units_in_brackets_and_a_non_acceleration_channel(tmp_path, r
     path = tmp_path / "run.csv"
     path.write_text("time [s],az [m/s^2],force [N]\n" + "\n".join(f"{a!r},{b!r},1.0" for a, b in zip(t.tolist(), az.tolist())) + "\n")
     assert load_input(path, channel="az")[2] == "m/s2"
-    with pytest.raises(ComfortError, match=r"run.csv: units of 'force' = 'N' is invalid: valid range is an acceleration"):
+    with pytest.raises(ComfortError, match=r"run.csv: units of 'force' = 'N' is invalid: expected an acceleration"):
         load_input(path, channel="force")
 
 
@@ -103,13 +103,13 @@ def test_implicit_time_axis_from_the_rate(tmp_path, record, expected, capsys):
     assert main(["comfort", str(path), "--units", "m/s2", "--rate", str(FS)]) == 0
     assert _table(capsys) == expected
     assert main(["comfort", str(path), "--units", "m/s2"]) == 2
-    assert "samples.csv: time axis = None is invalid: valid range is a variable or column named t or time..., or --rate HZ" in capsys.readouterr().err
+    assert "samples.csv: time axis = None is invalid: expected a variable or column named t or time..., or --rate HZ" in capsys.readouterr().err
     assert main(["comfort", str(path), "--units", "m/s2", "--rate", "100"]) == 2
-    assert "argument --rate: 100.0 is invalid: valid range is [256, inf) Hz" in capsys.readouterr().err
+    assert "argument --rate: 100.0 is invalid: expected [256, inf) Hz" in capsys.readouterr().err
     timed = tmp_path / "timed.csv"
     timed.write_text("\n".join(f"{a!r},{b!r}" for a, b in zip(t.tolist(), az.tolist())) + "\n")
     assert main(["comfort", str(timed), "--units", "m/s2", "--rate", str(FS)]) == 2
-    assert "timed.csv: --rate = 256.0 is invalid: valid range is omitted: the file has a time axis" in capsys.readouterr().err
+    assert "timed.csv: --rate = 256.0 is invalid: expected omitted: the file has a time axis" in capsys.readouterr().err
 
 
 def test_missing_units_say_how_to_give_them(tmp_path, record, capsys):
@@ -118,7 +118,7 @@ def test_missing_units_say_how_to_give_them(tmp_path, record, capsys):
     scipy.io.savemat(path, {"t": t, "az": az})
     assert main(["comfort", str(path)]) == 2
     err = capsys.readouterr().err
-    assert "rec.mat: units of 'az' = None is invalid: valid range is one of ['g', 'm/s2']" in err
+    assert "rec.mat: units of 'az' = None is invalid: expected one of ['g', 'm/s2']" in err
     assert "give --units m/s2 or --units g" in err
 
 
@@ -127,7 +127,7 @@ def test_a_channel_with_dims_is_refused(tmp_path, record):
     run = Run(t, {"tire_force_z": np.ones((t.size, 3, 2))}, {"tire_force_z": CHANNELS["tire_force_z"]},
               {"gear": ("a", "b", "c"), "wheel": (1, 2)}, {})
     path = write_run(tmp_path / "forces.npz", run)
-    with pytest.raises(ComfortError, match=r"forces.npz: dims of channel 'tire_force_z' = .* is invalid: valid range is none"):
+    with pytest.raises(ComfortError, match=r"forces.npz: dims of channel 'tire_force_z' = .* is invalid: expected none"):
         load_input(path)
 
 

@@ -55,7 +55,7 @@ def test_bad_case_files_name_the_field(tmp_path, old, new, where):
     with pytest.raises(jt.ParameterError) as err:
         load_case(_write(tmp_path, text.replace(old, new, 1)))
     assert err.value.field.startswith(where) or where in str(err.value)
-    assert "valid range" in str(err.value)
+    assert "is invalid: expected" in str(err.value)
 
 
 def test_unknown_key_lists_the_valid_ones(tmp_path):

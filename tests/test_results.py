@@ -143,7 +143,7 @@ def test_a_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
 
 
 def test_unknown_extension_lists_the_known_ones(tmp_path):
-    known = r"valid range is one of \['.npz', '.mat', '.nc', '.csv'\]"
+    known = r"expected one of \['.npz', '.mat', '.nc', '.csv'\]"
     with pytest.raises(ResultsFileError, match=r"run.xlsx: extension = '.xlsx' is invalid: " + known):
         write_run(tmp_path / "run.xlsx", _run())
     (tmp_path / "run.h5").write_bytes(b"")
@@ -155,7 +155,7 @@ def test_unknown_extension_lists_the_known_ones(tmp_path):
 def test_truncated_files_are_named_as_such(tmp_path, suffix):
     path = write_run(tmp_path / f"run{suffix}", _run())
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
-    with pytest.raises(ResultsFileError, match=rf"run{suffix}: file = .* is invalid: valid range is a complete .*truncated or corrupt"):
+    with pytest.raises(ResultsFileError, match=rf"run{suffix}: file = .* is invalid: expected a complete .*truncated or corrupt"):
         read_run(path)
 
 
@@ -186,11 +186,11 @@ def test_csv_rows_with_the_wrong_number_of_columns_name_the_line(tmp_path):
     lines = path.read_text().splitlines()
     lines[10] = lines[10].rsplit(",", 1)[0]  # line 11 loses its last value
     path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(ResultsFileError, match=r"run.csv: line 11 columns = 18 is invalid: valid range is 19, as in the header"):
+    with pytest.raises(ResultsFileError, match=r"run.csv: line 11 columns = 18 is invalid: expected 19, as in the header"):
         read_run(path)
     lines[10] = lines[11].replace("0.", "x.", 1)
     path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(ResultsFileError, match=r"run.csv: line 11 = .* is invalid: valid range is comma-separated numbers"):
+    with pytest.raises(ResultsFileError, match=r"run.csv: line 11 = .* is invalid: expected comma-separated numbers"):
         read_run(path)
 
 
@@ -199,17 +199,17 @@ def test_mat_struct_of_unexpected_shape(tmp_path):
     two = np.empty((1, 2), dtype=[("t", object), ("az", object)])
     two[0, 0], two[0, 1] = (t, t), (t, t)
     scipy.io.savemat(tmp_path / "array.mat", {"rec": two})
-    with pytest.raises(ResultsFileError, match=r"array.mat: struct 'rec' shape = \(1, 2\) is invalid: valid range is \(1, 1\): one struct"):
+    with pytest.raises(ResultsFileError, match=r"array.mat: struct 'rec' shape = \(1, 2\) is invalid: expected \(1, 1\): one struct"):
         read_run(tmp_path / "array.mat")
     scipy.io.savemat(tmp_path / "units.mat", {"t": t, "az": t, "units": np.arange(3.0)})
-    with pytest.raises(ResultsFileError, match=r"units.mat: units = 'float64' is invalid: valid range is a struct"):
+    with pytest.raises(ResultsFileError, match=r"units.mat: units = 'float64' is invalid: expected a struct"):
         read_run(tmp_path / "units.mat")
 
 
 def test_netcdf_sweep_store_is_not_a_run(tmp_path):
     path = tmp_path / "sweep.nc"
     path.write_bytes(bytes(to_dataset(_run()).expand_dims(member=[0, 1]).to_netcdf(engine="h5netcdf")))
-    with pytest.raises(ResultsFileError, match=r"sweep.nc: member dims = \['member'\] is invalid: valid range is none: this is a sweep store"):
+    with pytest.raises(ResultsFileError, match=r"sweep.nc: member dims = \['member'\] is invalid: expected none: this is a sweep store"):
         read_run(path)
     store = read_store(path)  # the same reader serves both: member dims before time
     assert list(store.members) == ["member"] and store.member_shape == (2,)
@@ -221,10 +221,10 @@ def test_a_run_without_time_or_with_bad_names_is_not_written(tmp_path):
     scipy.io.savemat(tmp_path / "rec.mat", {"az": run.channels["speed"]})
     untimed = read_run(tmp_path / "rec.mat")
     assert untimed.time is None and untimed.specs["az"].units is None
-    with pytest.raises(ResultsFileError, match=r"out.csv: time axis = None is invalid: valid range is a time axis"):
+    with pytest.raises(ResultsFileError, match=r"out.csv: time axis = None is invalid: expected a time axis"):
         write_run(tmp_path / "out.csv", untimed)
     spaced = Run(run.time, {"acc z": run.channels["speed"]}, {"acc z": SERIES["speed"]}, {}, {})
-    with pytest.raises(ResultsFileError, match=r"channel name for .mat = 'acc z' is invalid: valid range is a Matlab variable name"):
+    with pytest.raises(ResultsFileError, match=r"channel name for .mat = 'acc z' is invalid: expected a Matlab variable name"):
         write_run(tmp_path / "out.mat", spaced)
 
 

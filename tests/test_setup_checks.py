@@ -45,7 +45,7 @@ def test_the_adequate_step_meets_the_limits_it_was_chosen_for():
     assert est.springs_per_step <= limits.max_springs_per_step and est.flat_spot_steps >= limits.min_flat_spot_steps
     tightest = max(est.springs_per_step / limits.max_springs_per_step, limits.min_flat_spot_steps / est.flat_spot_steps)
     assert tightest == pytest.approx(1.0, rel=0.06)  # rounded to whole steps per sample
-    with pytest.raises(ParameterError, match=r"speed = 2000.0 is invalid: valid range is <= 42.\d m/s"):
+    with pytest.raises(ParameterError, match=r"speed = 2000.0 is invalid: expected <= 42.\d m/s"):
         check_budget(estimate_run(model, man, 1024.0, jt.SolverOptions()), adequate=step)
 
 
@@ -74,7 +74,7 @@ def test_a_strut_preloaded_above_its_load_is_warned_and_one_too_weak_refused():
     with pytest.warns(JaxtaxiWarning, match="gears.nose: the strut preload 50 kN .* exceeds its static load 15.16 kN"):
         check_gear_loads(strong)
     weak = set_leaf(model, lambda m: m.gears.strut.extended_pressure, 1e5)
-    with pytest.raises(ParameterError, match=r"gears.nose.strut.extended_pressure = 100000.0 is invalid: valid range is >= about"):
+    with pytest.raises(ParameterError, match=r"gears.nose.strut.extended_pressure = 100000.0 is invalid: expected >= about"):
         check_gear_loads(weak)
 
 

@@ -111,12 +111,12 @@ def test_case_option_builds_the_equivalent_and_the_same_equilibrium(tmp_path):
 
 
 def test_case_option_errors_name_the_field(tmp_path):
-    with pytest.raises(ConfigError, match=r"gears.main_left.tire.model = 'single-spring' is invalid: valid range is "
+    with pytest.raises(ConfigError, match=r"gears.main_left.tire.model = 'single-spring' is invalid: expected "
                                           r"'multi-spring' as on gears.nose: every gear uses the same tire model"):
         jt.load_case(_single_spring_case(tmp_path, gears=("main_left", "main_right")))
     path = tmp_path / "bad.toml"
     path.write_text(_single_spring_case(tmp_path).read_text().replace('model = "single-spring"', 'model = "fiala"', 1))
-    with pytest.raises(ConfigError, match=r"gears.nose.tire.model = 'fiala' is invalid: valid range is one of "
+    with pytest.raises(ConfigError, match=r"gears.nose.tire.model = 'fiala' is invalid: expected one of "
                                           r"\['multi-spring', 'single-spring'\]"):
         jt.load_case(path)
 

@@ -120,7 +120,7 @@ def test_bad_strut_input_names_field_value_and_range(field, value):
     with pytest.raises(ParameterError) as err:
         strut(**{field: value})
     assert err.value.field == field
-    assert "valid range" in str(err.value)
+    assert "is invalid: expected" in str(err.value)
 
 
 def test_friction_is_off_by_default_and_is_the_running_level_times_the_seal_deflection():

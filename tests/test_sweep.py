@@ -255,7 +255,7 @@ def test_sweep_speeds_reports_failed_runs_instead_of_raising():
     weak = params.put(plan.model, params.select(plan.model, PRESSURE), 1e3)
     # a model every run would fail with is refused before compiling, by the set-up checks (members
     # failing in a varied grid are kept apart: test_grid_shapes_coordinates_and_failed_members)
-    with pytest.raises(ParameterError, match=r"strut.extended_pressure = 1000.0 is invalid: valid range is >= about"):
+    with pytest.raises(ParameterError, match=r"strut.extended_pressure = 1000.0 is invalid: expected >= about"):
         sweep_speeds(weak, plan.runway, [12.0, 16.0], 1.0, **EVENT_RUN)
     good = sweep_speeds(plan.model, plan.runway, [12.0, 16.0], 1.0, **EVENT_RUN)
     assert good.ok.all() and good.diagnosis == ("", "") and good.failures() == []
@@ -303,13 +303,13 @@ def test_bad_input_is_refused_before_any_integration(capsys, tmp_path, no_integr
     assert "--vary gears.strut.pressure: parameter path = 'gears.strut.pressure' is invalid" in err
     assert "gears.strut.extended_pressure [gear] (3,)" in err and "airframe.elastic_damping" in err  # the valid ones
     err = _bad(capsys, "--vary", f"{PRESSURE}=1e6,abc", out=out)
-    assert f"--vary {PRESSURE} = 'abc' is invalid: valid range is a number" in err
+    assert f"--vary {PRESSURE} = 'abc' is invalid: expected a number" in err
     err = _bad(capsys, "--vary", f"{PRESSURE}=", out=out)
     assert "a comma-separated list of numbers, none empty" in err
     err = _bad(capsys, "--vary", f"{PRESSURE}=1e6,,2e6", out=out)
     assert "none empty" in err
     err = _bad(capsys, "--vary", "gears.tires.flat_spot_depth[main]=0.01,0.6", out=out)
-    assert "--vary gears.tires.flat_spot_depth[main]=0.6: gears[main_left].tires[1].flat_spot_depth = 0.6 is invalid: valid range is [0, 0.515)" in err
+    assert "--vary gears.tires.flat_spot_depth[main]=0.6: gears[main_left].tires[1].flat_spot_depth = 0.6 is invalid: expected [0, 0.515)" in err
     err = _bad(capsys, "--vary", f"{PRESSURE}=1e6", "--vary", "gears.strut.extended_pressure[main_left]=2e6", out=out)
     assert "an element not already varied" in err
     assert "--speeds" in _bad(capsys, "--speeds", "10:20", out=out)

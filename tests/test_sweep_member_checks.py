@@ -71,7 +71,7 @@ def test_a_member_whose_struts_cannot_carry_the_weight_is_refused(capsys, tmp_pa
     code, summary, _, out = _sweep(capsys, tmp_path, "18", f"{PRESSURE}=2.75e6,1e4")
     assert code == 0
     _refused(summary, f"speed=18 m/s, {PRESSURE}=10000", "set-up check (check_run)",
-             "strut.extended_pressure = 10000.0 is invalid: valid range is >= about", "bottoming stop")
+             "strut.extended_pressure = 10000.0 is invalid: expected >= about", "bottoming stop")
     _assert_nan(out, {"speed": 18.0, PRESSURE: 1e4})
     _assert_member(out, {"speed": 18.0, PRESSURE: 2.75e6}, _own_run(PRESSURE, 2.75e6))
 
@@ -79,7 +79,7 @@ def test_a_member_whose_struts_cannot_carry_the_weight_is_refused(capsys, tmp_pa
 def test_a_member_faster_than_the_fixed_step_resolves_is_refused(capsys, tmp_path):
     code, summary, _, out = _sweep(capsys, tmp_path, "18,300")
     assert code == 0
-    _refused(summary, "speed=300 m/s", "run budget (check_resolution)", "speed = 300.0 is invalid: valid range is <= ",
+    _refused(summary, "speed=300 m/s", "run budget (check_resolution)", "speed = 300.0 is invalid: expected <= ",
              "springs per step")
     _assert_nan(out, {"speed": 300.0})
     _assert_member(out, {"speed": 18.0}, _own_run())
@@ -89,7 +89,7 @@ def test_a_member_too_stiff_for_the_fixed_step_is_refused(capsys, tmp_path):
     code, summary, _, out = _sweep(capsys, tmp_path, "18", f"{DAMPING}=60,6e4")
     assert code == 0
     _refused(summary, f"speed=18 m/s, {DAMPING}=60000", "stiffness check (check_stiffness)",
-             "fixed step [s] = 0.00048828125 is invalid: valid range is <= ", "axle_z_rate")
+             "fixed step [s] = 0.00048828125 is invalid: expected <= ", "axle_z_rate")
     _assert_nan(out, {"speed": 18.0, DAMPING: 6e4})
     _assert_member(out, {"speed": 18.0, DAMPING: 60.0}, _own_run(DAMPING, 60.0))
 

@@ -233,7 +233,7 @@ def test_bad_tire_input_names_field_value_and_range(changes, field):
     with pytest.raises(ParameterError) as err:
         tire(**changes)
     assert err.value.field == field
-    assert "valid range" in str(err.value)
+    assert "is invalid: expected" in str(err.value)
 
 
 def _fan_arguments(depth, fillet, z_axle, beta, d_rate_scale=1.0):

@@ -8,13 +8,27 @@ import argparse
 import math
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Every command's help formatter: descriptions as written, and each option's default shown
+    where its help does not already say it (options without a value or with an empty default
+    are left alone)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if ("default" in text.lower() or not action.option_strings or default is None or default is False
+                or default == argparse.SUPPRESS or (isinstance(default, list | tuple) and not default)):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 def _number(text: str, kind=float):
     try:
         value = kind(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: valid range is {'an integer' if kind is int else 'a number'}") from None
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected {'an integer' if kind is int else 'a number'}") from None
     if kind is float and not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: valid range is a finite number")
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: expected a finite number")
     return value
 
 
@@ -22,7 +36,7 @@ def positive_float(text: str) -> float:
     """A finite number > 0."""
     value = _number(text)
     if not value > 0:
-        raise argparse.ArgumentTypeError(f"{value!r} is invalid: valid range is (0, inf)")
+        raise argparse.ArgumentTypeError(f"{value!r} is invalid: expected (0, inf)")
     return value
 
 
@@ -30,7 +44,7 @@ def nonnegative_float(text: str) -> float:
     """A finite number >= 0."""
     value = _number(text)
     if not value >= 0:
-        raise argparse.ArgumentTypeError(f"{value!r} is invalid: valid range is [0, inf)")
+        raise argparse.ArgumentTypeError(f"{value!r} is invalid: expected [0, inf)")
     return value
 
 
@@ -38,7 +52,7 @@ def positive_int(text: str) -> int:
     """An integer >= 1."""
     value = _number(text, int)
     if value < 1:
-        raise argparse.ArgumentTypeError(f"{value!r} is invalid: valid range is integers >= 1")
+        raise argparse.ArgumentTypeError(f"{value!r} is invalid: expected integers >= 1")
     return value
 
 
@@ -46,7 +60,7 @@ def nonnegative_int(text: str) -> int:
     """An integer >= 0."""
     value = _number(text, int)
     if value < 0:
-        raise argparse.ArgumentTypeError(f"{value!r} is invalid: valid range is integers >= 0")
+        raise argparse.ArgumentTypeError(f"{value!r} is invalid: expected integers >= 0")
     return value
 
 
@@ -57,7 +71,7 @@ def sample_rate(text: str) -> float:
     value = _number(text)
     if not value >= MIN_SAMPLE_RATE:
         raise argparse.ArgumentTypeError(
-            f"{value!r} is invalid: valid range is [{MIN_SAMPLE_RATE:g}, inf) Hz (bands up to 89 Hz need it)")
+            f"{value!r} is invalid: expected [{MIN_SAMPLE_RATE:g}, inf) Hz (bands up to 89 Hz need it)")
     return value
 
 

@@ -42,7 +42,14 @@ class UsageError(Exception):
 
 class CheckedParser(argparse.ArgumentParser):
     """An `argparse.ArgumentParser` that raises `UsageError` instead of printing and exiting,
-    so a usage error follows the same contract (one line, exit 2, JSON error object)."""
+    so a usage error follows the same contract (one line, exit 2, JSON error object); its help
+    shows each option's default (`jaxtaxi.cli.args.HelpFormatter`)."""
+
+    def __init__(self, *args, **kwargs):
+        from .args import HelpFormatter
+
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         where = message.split(":", 1)[0] if message.startswith("argument ") else None

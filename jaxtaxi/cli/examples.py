@@ -9,7 +9,7 @@ import shutil
 import tomllib
 from pathlib import Path
 
-from .args import add_json_option
+from .args import HelpFormatter, add_json_option
 from .errors import print_json
 
 CASES = ("gbj18.toml", "gbj18_fe.toml", "paper_jet.toml", "paper_jet_sim1.toml")
@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
 def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``examples`` subcommand to an argparse ``subparsers`` object and return its parser."""
     parser = subparsers.add_parser("examples", help="list the shipped example aircraft, or copy them into a folder",
-                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                                   description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--copy", metavar="DIR", default=None, help="copy the example cases (and the files they name) into DIR")
     parser.add_argument("--force", action="store_true", help="with --copy: replace example files already in DIR")
     add_json_option(parser, "the list")

@@ -328,6 +328,6 @@ def register(sub) -> None:
                      help="per-wheel rolling-radius spread, relative (e.g. 0.005): lets the phases drift")
     env.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="RC", help="ANSI boundary of the margins")
     add_output_rate_option(env)
-    env.add_argument("--solver", choices=SOLVERS, default="fixed")
+    env.add_argument("--solver", choices=SOLVERS, default="fixed", help="as simulate --solver")
     add_json_option(env, "the envelope")
     env.set_defaults(func=cmd_envelope)

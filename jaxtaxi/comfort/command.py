@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..choices import ACCELERATION_UNITS
-from ..cli.args import sample_rate
+from ..cli.args import HelpFormatter, sample_rate
 from .ansi import BOUNDARIES, DISCOMFORT_BOUNDARY
 from .errors import ComfortError
 
@@ -180,7 +180,7 @@ def register(subparsers) -> argparse.ArgumentParser:
         "comfort",
         help="ANSI S3.18-1979 / ISO 2631 comfort check of a pilot a_z record",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("input", help="results file or record (.npz, .mat, .nc, .csv)")
     parser.add_argument("--channel", default=None, help="channel to check (default pilot_az, else the only one)")

@@ -19,14 +19,13 @@ Progress goes to stderr; ``--json`` prints one JSON object on stdout.
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from pathlib import Path
 
 import numpy as np
 
-from ..cli.args import add_json_option, nonnegative_float, positive_float, positive_int
+from ..cli.args import HelpFormatter, add_json_option, nonnegative_float, positive_float, positive_int
 from ..cli.errors import print_json
 from ..cli.float64 import enable_x64
 from ..errors import ParameterError
@@ -289,7 +288,7 @@ def register(subparsers) -> None:
     from ..choices import RUNWAY_PRESET_NAMES as PRESET_NAMES
 
     fit = subparsers.add_parser("fit", help="fit modal damping to a record, or tune struts for comfort",
-                                description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                                description=__doc__, formatter_class=HelpFormatter)
     sub = fit.add_subparsers(dest="fit_command", required=True)
 
     d = sub.add_parser("damping", help="modal damping ratios from a pilot a_z record")
@@ -313,8 +312,9 @@ def register(subparsers) -> None:
     d.add_argument("--window", type=nonnegative_float, default=8.0, help="spectral window [s] (50 %% overlap); 0: whole record")
     d.add_argument("--bins-per-octave", type=positive_float, default=None, help="add fine log-frequency bins (e.g. 12)")
     d.add_argument("--lead-in", type=nonnegative_float, default=5.0, help="seconds simulated before the record and dropped")
-    d.add_argument("--method", choices=("lm", "lbfgs", "adam"), default="lm")
-    d.add_argument("--max-iter", type=positive_int, default=30)
+    d.add_argument("--method", choices=("lm", "lbfgs", "adam"), default="lm",
+                   help="optimiser: Levenberg-Marquardt, L-BFGS or Adam")
+    d.add_argument("--max-iter", type=positive_int, default=30, help="iteration cap")
     d.add_argument("--out", default=None, help="fitted case TOML to write (not for a failed fit, see --write-failed)")
     d.add_argument("--write-failed", action="store_true",
                    help="write --out even when the fit failed (a unit error, ratios at their bounds with a poor residual)")
@@ -329,17 +329,17 @@ def register(subparsers) -> None:
     s.add_argument("--speeds", required=True, help="START:STOP:COUNT or V1,V2,... [m/s]")
     s.add_argument("--duration", type=positive_float, default=6.0, help="assessed seconds per tuning run (after a 2 s lead-in)")
     s.add_argument("--check-duration", type=positive_float, default=32.0, help="seconds per exact-check run (>= 32)")
-    s.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="FDP")
+    s.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="FDP", help="ANSI boundary of the comfort cost")
     s.add_argument("--static-stroke", default="0.3,0.9", help="allowed static stroke, fractions of the stroke")
     s.add_argument("--load-factor", type=positive_float, default=2.0, help="no bottoming at this static load factor")
-    s.add_argument("--max-iter", type=positive_int, default=15)
+    s.add_argument("--max-iter", type=positive_int, default=15, help="iteration cap")
     s.add_argument("--out", default=None, help="tuned case TOML to write (not when the constraints fail, see --write-failed)")
     s.add_argument("--write-failed", action="store_true", help="write --out even when the constraints do not hold after tuning")
     add_json_option(s, "the tuning")
     s.set_defaults(func=cmd_fit_strut)
 
     sens = subparsers.add_parser("sensitivity", help="normalised sensitivities of the comfort cost",
-                                 description=SENSITIVITY_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+                                 description=SENSITIVITY_HELP, formatter_class=HelpFormatter)
     sens.add_argument("case", help="case TOML file")
     sens.add_argument("--speeds", required=True, help="START:STOP:COUNT or V1,V2,... [m/s]")
     sens.add_argument("--params", default="design",
@@ -348,7 +348,7 @@ def register(subparsers) -> None:
                            "damping by Table 1 band; 'all': every float leaf")
     sens.add_argument("--band", type=positive_float, default=None, help="J = rms of this one-third-octave band [Hz] instead of the comfort cost")
     sens.add_argument("--duration", type=positive_float, default=6.0, help="assessed seconds per run (after a 2 s lead-in)")
-    sens.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="FDP")
+    sens.add_argument("--boundary", choices=("RC", "FDP", "EL"), default="FDP", help="ANSI boundary of the comfort cost")
     sens.add_argument("--plot", default=None, help="write the tornado plot (PNG)")
     add_json_option(sens, "the sensitivities")
     sens.set_defaults(func=cmd_sensitivity)

@@ -13,14 +13,13 @@ station named ``pilot`` and gear attachments are the stations whose names contai
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..cli.args import nonnegative_float, positive_int
+from ..cli.args import HelpFormatter, nonnegative_float, positive_int
 from .errors import NastranInputError
 
 if TYPE_CHECKING:
@@ -35,7 +34,7 @@ def register(subparsers) -> None:
     from ..cli.args import add_json_option
 
     parser = subparsers.add_parser("modes", help="normal modes of a Nastran BDF (like SOL 103), or of SOL 103 results (OP2/f06)",
-                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                                   description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("model", type=Path, help="Nastran bulk data file (BDF/DAT), or SOL 103 results (.op2 or .f06)")
     parser.add_argument("--f06", type=Path, default=None, help="the f06 of the run whose OP2 is MODEL")
     parser.add_argument("--bdf", type=Path, default=None, help="the deck of the run whose OP2/f06 is MODEL (geometry, stations)")

@@ -10,6 +10,7 @@ import argparse
 from pathlib import Path
 
 from ..choices import RESULTS_EXTENSIONS
+from ..cli.args import HelpFormatter
 
 
 def run(args: argparse.Namespace) -> int:
@@ -40,7 +41,7 @@ def register(subparsers) -> argparse.ArgumentParser:
         "convert",
         help=f"convert a results file between formats ({known})",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("input", help=f"results file or record ({known})")
     parser.add_argument("output", help=f"file to write; its extension picks the format ({known})")

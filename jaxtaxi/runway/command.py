@@ -7,14 +7,13 @@ as one JSON object on stdout.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..choices import RUNWAY_PRESET_NAMES
-from ..cli.args import positive_float
+from ..cli.args import HelpFormatter, positive_float
 from ..errors import ParameterError
 
 
@@ -23,7 +22,7 @@ def register(subparsers) -> None:
     from ..cli.args import add_json_option
 
     p = subparsers.add_parser("runway", help="generate (from a PSD) or load a runway profile; CSV + PSD plot",
-                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=__doc__, formatter_class=HelpFormatter)
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--preset", choices=RUNWAY_PRESET_NAMES,
                      help="roughness preset: smooth, typical, rough (paved runways), unpaved, or an ISO 8608 class "

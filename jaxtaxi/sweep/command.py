@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..cli.args import HelpFormatter
 from ..cli.errors import print_json
 from ..notes import note
 
@@ -145,7 +146,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     from ..cli.args import add_json_option, add_output_rate_option, nonnegative_int
 
     parser = subparsers.add_parser("sweep", help="speed x parameter sweep into a resumable NetCDF store",
-                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                                   description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("config", nargs="?", help="case TOML file (see data/gbj18.toml)")
     parser.add_argument("--speeds", help="A:B:N (N speeds from A to B inclusive) or a comma list [m/s]")
     parser.add_argument("--duration", type=float, help="simulated time per member [s] (>= 31.2 s for the comfort check)")
@@ -159,7 +160,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--channels", nargs="*", default=[], choices=sorted(set(CHANNEL_NAMES) - {"pilot_az"}),
                         help="extra channels saved per member (pilot_az always)")
     add_output_rate_option(parser)
-    parser.add_argument("--solver", choices=("fixed", "adaptive"), default="fixed")
+    parser.add_argument("--solver", choices=("fixed", "adaptive"), default="fixed",
+                        help="fixed 1/2048 s steps (comfort grade) or error-controlled steps")
     parser.add_argument("--start-distance", type=float, default=0.0, help="runway distance of the CG at t = 0 [m]")
     parser.add_argument("--workers", type=nonnegative_int, default=None, help="summary worker processes (default: cores - 1; 0: none)")
     parser.add_argument("--host-devices", type=int, default=None,

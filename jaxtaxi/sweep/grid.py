@@ -61,7 +61,13 @@ def parse_speeds(text: str) -> np.ndarray:
             raise ParameterError("--speeds", text, "A:A:1 for one speed (N >= 2 spans A to B)")
         speeds = np.linspace(low, high, int(n))
     else:
-        speeds = np.asarray(parse_values(text, "--speeds"), dtype=float)
+        try:
+            speeds = np.asarray(parse_values(text, "--speeds"), dtype=float)
+        except ParameterError as err:
+            if not err.valid.startswith("a number"):
+                raise
+            raise ParameterError("--speeds", text, "A:B:N (N speeds from A to B inclusive, e.g. 12:24:13) or a comma "
+                                 "list V1,V2,... [m/s]") from None
     if np.any(speeds <= 0):
         raise ParameterError("--speeds", speeds.tolist(), "speeds > 0 m/s")
     if np.unique(speeds).size != speeds.size:
