@@ -98,8 +98,14 @@ def test_sensitivities_match_central_finite_differences(small):
     # (measured: 7e-4 apart in d ln J / d ln p)
     np.testing.assert_allclose(sens.normalised[:, :2], fd[:, :2], rtol=2e-3, atol=1e-5)
     np.testing.assert_allclose(sens.normalised[:, 2], fd[:, 2], atol=2e-3)
-    fig = sens.tornado()
-    assert fig.axes and "d ln J" in sens.format_table()
+    fig = sens.tornado(title="a long title " * 12)
+    bars = fig.axes[0].patches  # from zero to the value at the worst speed, for every row
+    worst = int(np.argmax(sens.measure))
+    order = sens.ranking()[::-1]
+    assert [b.get_x() for b in bars] == [0.0] * len(order)
+    np.testing.assert_allclose([b.get_width() for b in bars], sens.normalised[worst, order])
+    assert "\n" in fig.axes[0].get_title() and fig.axes[0].get_title().replace("\n", " ").count("a long title") == 12
+    assert "d ln J" in sens.format_table()
     assert json.loads(json.dumps(sens.to_dict()))["parameters"][0]["path"] in sens.labels
 
 

@@ -75,23 +75,27 @@ class Sensitivities:
         }
 
     def tornado(self, top: int = 15, title: str | None = None):
-        """A tornado plot (matplotlib Figure, no pyplot state): for the ``top`` parameters, the
-        range of d ln J / d ln p over the speeds as a bar, the value at the worst speed marked."""
+        """A tornado plot (matplotlib Figure, no pyplot state): for the ``top`` parameters, a bar
+        from zero to d ln J / d ln p at the worst speed (the largest J), and the range over the
+        speeds as a thin line."""
+        import textwrap
+
         from matplotlib.figure import Figure
 
         order = self.ranking()[:top][::-1]
         worst = int(np.argmax(self.measure))
-        fig = Figure(figsize=(8, 0.35 * len(order) + 1.4), layout="constrained")
+        fig = Figure(figsize=(8, 0.35 * len(order) + 1.6), layout="constrained")
         ax = fig.add_subplot()
-        lo = self.normalised[:, order].min(axis=0)
-        hi = self.normalised[:, order].max(axis=0)
+        at_worst = self.normalised[worst, order]
         y = np.arange(len(order))
-        ax.barh(y, hi - lo, left=lo, color="tab:blue", alpha=0.5, label="range over the speeds")
-        ax.plot(self.normalised[worst, order], y, "k|", ms=12, mew=2, label=f"at {self.speeds[worst]:g} m/s (worst)")
+        ax.barh(y, at_worst, color=np.where(at_worst > 0, "#b2182b", "#2166ac"),
+                label=f"at {self.speeds[worst]:g} m/s (largest J)")
+        ax.hlines(y, self.normalised[:, order].min(axis=0), self.normalised[:, order].max(axis=0), color="k", lw=1.0,
+                  label=f"range over {self.speeds.size} speeds")
         ax.axvline(0.0, color="grey", lw=0.8)
         ax.set_yticks(y, [self.labels[k] for k in order], fontsize=7)
-        ax.set_xlabel("d ln J / d ln p")
-        ax.set_title(title or f"normalised sensitivities of {self.what}")
+        ax.set_xlabel("d ln J / d ln p [-] (percent of J per percent of p)")
+        ax.set_title("\n".join(textwrap.wrap(title or f"normalised sensitivities of {self.what}", 70)), fontsize=9)
         ax.legend(fontsize=7)
         return fig
 

@@ -99,7 +99,8 @@ def comfort_map(ds: xr.Dataset, boundary: str = "RC"):
     z = worst.sel(boundary=boundary).transpose(y_dim, "speed").values
     finite = np.isfinite(z).any()
     span = max(10.0, float(np.nanmax(np.abs(z[np.isfinite(z)])))) if finite else 10.0
-    mesh = ax.pcolormesh(speed, y, np.ma.masked_invalid(z), shading="nearest", cmap="RdYlGn_r", vmin=-span, vmax=span)
+    # RdBu_r: diverging and colour-blind safe (ColorBrewer), white at 0 dB, red where a boundary is exceeded
+    mesh = ax.pcolormesh(speed, y, np.ma.masked_invalid(z), shading="nearest", cmap="RdBu_r", vmin=-span, vmax=span)
     fig.colorbar(mesh, ax=ax, label=f"worst margin against {boundary} ({BOUNDARIES[boundary][1]}) [dB]")
     if speed.size > 1 and y.size > 1:
         for key in BOUNDARIES:
@@ -118,6 +119,10 @@ def comfort_map(ds: xr.Dataset, boundary: str = "RC"):
     ax.set_xlabel("speed [m/s]")
     ax.set_ylabel(f"{y_dim} {ds[y_dim].attrs.get('units', '')}".strip())
     ax.set_title("Comfort map" + (f" (worst over {', '.join(others)})" if others else ""))
+    if speed.size > 1:  # the grid's own extent: no half cells beyond the first and last member
+        ax.set_xlim(float(np.min(speed)), float(np.max(speed)))
+    if y.size > 1:
+        ax.set_ylim(float(np.min(y)), float(np.max(y)))
     return fig
 
 
