@@ -162,9 +162,10 @@ def _keep_partial(stop, out, case, maneuver, output_rate, solver_method):
                                  "nothing written")
     summary = signal_summary(stop.partial.time, stop.partial.pilot_az)
     target = partial_path(Path(out))
-    if replace_refusal(target) is not None:
+    refusal = replace_refusal(target)
+    if refusal is not None:
         return stop.with_message(f"interrupted at t = {stop.time_reached:.6g} s; nothing written ({target} exists and "
-                                 f"may not be replaced: {replace_refusal(target)})")
+                                 f"may not be replaced: {refusal})")
     path = _write_run(target, case, maneuver, stop.partial, output_rate, solver_method, summary, stop.time_reached)
     return stop.with_message(f"interrupted at t = {stop.time_reached:.6g} s; the {stop.time_reached:.6g} s integrated "
                              f"are in {path} (marked partial)")

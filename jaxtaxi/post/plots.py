@@ -71,8 +71,9 @@ def show_figure(path) -> None:
     a notebook); nothing otherwise (a study run as a script)."""
     import sys
 
-    shell = sys.modules.get("IPython")
-    if shell is None or shell.get_ipython() is None or "IPKernelApp" not in shell.get_ipython().config:
+    ipython = sys.modules.get("IPython")
+    shell = ipython.get_ipython() if ipython is not None else None
+    if shell is None or "IPKernelApp" not in shell.config:
         return
     from IPython.display import Image, display
 

@@ -19,7 +19,7 @@ import xarray as xr
 
 from ..comfort.ansi import BOUNDARIES
 from ..post.plots import save_figure
-from ..results.netcdf import verify
+from ..results.netcdf import load
 
 HARMONICS = 2
 """Harmonics of the flat-spot rotation frequency whose critical speeds are marked."""
@@ -200,7 +200,8 @@ def _check_plausible(ds, store) -> None:
     if "pilot_az" not in ds:
         return
     values = np.abs(ds["pilot_az"].values)
-    worst = float(np.nanmax(values)) if np.isfinite(values).any() or np.isinf(values).any() else 0.0
+    values = values[~np.isnan(values)]
+    worst = float(values.max()) if values.size else 0.0
     if not worst <= IMPLAUSIBLE_ACCELERATION:
         raise ResultsFileError(f"{store}: variable pilot_az", f"max |a_z| {worst:.3g} m/s^2",
                                f"values below {IMPLAUSIBLE_ACCELERATION:g} m/s^2 (about 1000 g); the store is damaged")
@@ -212,9 +213,7 @@ def draw_figures(store, out_dir=None) -> tuple[list[str], list[str]]:
     store = Path(store)
     out_dir = Path(out_dir) if out_dir else store.parent
     written, skipped = [], []
-    verify(store)  # a damaged store is refused by name, not drawn
-    with xr.open_dataset(store, engine="h5netcdf") as ds:
-        ds = ds.load()
+    ds = xr.decode_cf(load(store))  # every value read once, its checksum verified: a damaged store is refused by name
     _check_plausible(ds, store)
     ds = ds.sortby(["speed", *_vary_dims(ds)])  # members in any order; the figures want rising axes
     for name, draw in FIGURES.items():

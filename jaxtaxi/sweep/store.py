@@ -32,7 +32,6 @@ import fcntl
 import json
 import os
 import shutil
-import sys
 from pathlib import Path
 from typing import IO
 
@@ -40,6 +39,7 @@ import numpy as np
 
 from ..atomic import atomic_write, atomic_write_bytes, check_replaceable
 from ..errors import ParameterError
+from ..notes import note
 from ..output_paths import check_output_file
 from ..results.errors import ResultsFileError
 from ..results.netcdf import dataset_bytes, encoding, from_dataset, load, to_dataset, verify
@@ -142,7 +142,7 @@ class StudyStore:
             try:
                 verify(part)
             except ResultsFileError as err:
-                print(f"note: {part} is damaged ({err.value}); computing it again", file=sys.stderr, flush=True)
+                note(f"note: {part} is damaged ({err.value}); computing it again")
                 part.unlink()
 
     def lock(self) -> None:
